@@ -1,0 +1,14 @@
+// The lightwell executable's subcommands: each registers its options and returns its action.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace lw::app {
+
+using Action = std::function<int()>;
+
+Action add_mesh_command(CLI::App &app);
+
+}  // namespace lw::app

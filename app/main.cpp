@@ -1,0 +1,41 @@
+// lightwell: a radiosity-first architectural lighting solver.
+#include "commands.h"
+
+#include "lightwell/progress.h"
+#include "lightwell/viewer.h"
+
+#include <cstdio>
+#include <exception>
+#include <map>
+
+int main(int argc, char **argv) {
+  CLI::App app{"lightwell: a radiosity-first architectural lighting solver.\n"
+               "Scenes are JSON files (docs/scene-format.md) or bare OBJ files with their MTL."};
+  app.require_subcommand(1);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "No progress lines")->trigger_on_parse();
+  app.set_version_flag("--version", std::string("lightwell 0.1.0 (Embree ") + lw::ray_engine_version() + ", " +
+                                        lw::image_library_versions() + ")");
+  std::map<const CLI::App *, lw::app::Action> actions;
+  auto reg = [&](lw::app::Action a) { actions[app.get_subcommands({}).back()] = std::move(a); };
+  reg(lw::app::add_mesh_command(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError &e) {
+    return app.exit(e);
+  }
+  lw::Progress::set_enabled(!quiet);
+  for (const CLI::App *sub : app.get_subcommands()) {
+    try {
+      return actions.at(sub)();
+    } catch (const lw::InputError &e) {
+      std::fprintf(stderr, "lightwell: error: %s\n", e.what());
+      return 2;
+    } catch (const std::exception &e) {
+      std::fprintf(stderr, "lightwell: error: %s\n", e.what());
+      return 1;
+    }
+  }
+  return 1;
+}

@@ -1,0 +1,104 @@
+"""Writes OBJ + MTL files of oriented planar polygons, for lightwell's bundled scenes.
+
+Each polygon goes into a named group with a material. Orientation is explicit: the
+caller says which way the polygon must face, and the writer orders its vertices so that
+the right-hand normal points that way. Coordinates are written in the unit given.
+"""
+import math
+
+
+def sub(a, b):
+    return [a[i] - b[i] for i in range(3)]
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def dot(a, b):
+    return sum(a[i] * b[i] for i in range(3))
+
+
+def newell_normal(poly):
+    n = [0.0, 0.0, 0.0]
+    for i, p in enumerate(poly):
+        q = poly[(i + 1) % len(poly)]
+        n = [n[k] + c for k, c in enumerate(cross(p, q))]
+    return n
+
+
+class ObjWriter:
+    def __init__(self):
+        self.vertices = []
+        self.groups = []  # (group, material, [polygon vertex lists])
+        self.materials = {}
+
+    def material(self, name, kd, ke=None, ks=None, ns=None, ni=None, d=None):
+        self.materials[name] = dict(Kd=kd, Ke=ke, Ks=ks, Ns=ns, Ni=ni, d=d)
+
+    def polygon(self, group, material, poly, facing):
+        """Adds `poly`, ordered so that its normal has a positive dot with `facing`."""
+        if dot(newell_normal(poly), facing) < 0:
+            poly = list(reversed(poly))
+        if not self.groups or self.groups[-1][0] != group or self.groups[-1][1] != material:
+            self.groups.append((group, material, []))
+        self.groups[-1][2].append(poly)
+
+    def polygon_towards(self, group, material, poly, point):
+        """Adds `poly` facing towards `point` (e.g. the room's centre)."""
+        c = [sum(p[k] for p in poly) / len(poly) for k in range(3)]
+        self.polygon(group, material, poly, sub(point, c))
+
+    def polygon_away(self, group, material, poly, point):
+        c = [sum(p[k] for p in poly) / len(poly) for k in range(3)]
+        self.polygon(group, material, poly, sub(c, point))
+
+    def write(self, obj_path, mtl_name, header):
+        index = {}
+        lines = ["# " + h for h in header.splitlines()] + ["mtllib " + mtl_name]
+        faces = []
+        for group, material, polys in self.groups:
+            faces.append("g " + group)
+            faces.append("usemtl " + material)
+            for poly in polys:
+                ids = []
+                for p in poly:
+                    key = tuple(round(c, 9) for c in p)
+                    if key not in index:
+                        index[key] = len(index) + 1
+                        lines.append("v %.6f %.6f %.6f" % key)
+                    ids.append(str(index[key]))
+                faces.append("f " + " ".join(ids))
+        with open(obj_path, "w") as f:
+            f.write("\n".join(lines + faces) + "\n")
+        mtl = ["# " + h for h in header.splitlines()]
+        for name, m in self.materials.items():
+            mtl.append("newmtl " + name)
+            for key in ("Kd", "Ke", "Ks"):
+                if m[key] is not None:
+                    mtl.append("%s %.4f %.4f %.4f" % (key, *m[key]))
+            for key in ("Ns", "Ni", "d"):
+                if m[key] is not None:
+                    mtl.append("%s %.4f" % (key, m[key]))
+        with open(obj_path.rsplit("/", 1)[0] + "/" + mtl_name, "w") as f:
+            f.write("\n".join(mtl) + "\n")
+
+
+def box_sides(writer, group, material, corners_xz, y0, y1, top=True, outward_from=None):
+    """A prism: vertical sides between y0 and y1 over the 2D polygon `corners_xz`, and its top."""
+    cx = sum(c[0] for c in corners_xz) / len(corners_xz)
+    cz = sum(c[1] for c in corners_xz) / len(corners_xz)
+    centre = [cx, (y0 + y1) / 2, cz]
+    n = len(corners_xz)
+    for i in range(n):
+        a, b = corners_xz[i], corners_xz[(i + 1) % n]
+        writer.polygon_away(group, material,
+                            [[a[0], y0, a[1]], [b[0], y0, b[1]], [b[0], y1, b[1]], [a[0], y1, a[1]]], centre)
+    if top:
+        writer.polygon(group, material, [[c[0], y1, c[1]] for c in corners_xz], [0, 1, 0])
+
+
+def rect_with_hole(outer, hole):
+    """Splits an axis-aligned rectangle [u0,u1]x[v0,v1] minus a hole into 4 rectangles."""
+    (u0, u1, v0, v1), (h0, h1, k0, k1) = outer, hole
+    return [(u0, h0, v0, v1), (h1, u1, v0, v1), (h0, h1, v0, k0), (h0, h1, k1, v1)]

@@ -1,0 +1,139 @@
+// lightwell — the scene: geometry, materials, light sources, measurement grids, views
+// and settings, as read from a scene file (docs/scene-format.md).
+//
+// Units: lengths in m, exitance in lm/m², flux in lm, intensity in cd. Colour is linear
+// Rec.709 RGB; photometric Y = 0.2126 R + 0.7152 G + 0.0722 B.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lw {
+
+using Vec3 = Eigen::Vector3d;
+using Rgb = Eigen::Array3d;
+
+// Photometric luminance weight of a linear Rec.709 colour.
+inline double luminance_y(const Rgb &c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+// Bad user input: names the file, the place in it (line, or JSON path) and what is wrong.
+class InputError : public std::runtime_error {
+public:
+  InputError(std::string file, std::string where, std::string what);
+  const std::string &file() const { return file_; }
+  const std::string &where() const { return where_; }
+  const std::string &reason() const { return reason_; }
+
+private:
+  std::string file_, where_, reason_;
+};
+
+struct Material {
+  std::string name;
+  Rgb diffuse{0.5, 0.5, 0.5};         // Lambertian reflectance, each channel in [0, 1)
+  Rgb emission_lm_m2{0, 0, 0};        // luminous exitance per channel (lm/m²)
+  std::optional<double> emission_flux_lm;  // total flux over all faces of this material (lm)
+  Rgb emission_color{1, 1, 1};        // chromaticity of emission_flux_lm, normalised to Y = 1
+  // For the final ray-traced pass:
+  Rgb specular{0, 0, 0};              // specular reflectance
+  double phong_exponent = 50;         // Blinn-Phong exponent of the highlight
+  Rgb transmittance{0, 0, 0};         // specular transmittance
+  double ior = 1.0;                   // index of refraction
+  std::optional<double> max_edge_m;   // meshing override for faces of this material (m)
+
+  bool emissive() const { return emission_lm_m2.maxCoeff() > 0 || emission_flux_lm.value_or(0) > 0; }
+};
+
+// One input face after transformation to scene space (metres).
+struct InputTriangle {
+  Vec3 p[3];
+  int surface = -1;   // index into Scene::surfaces
+  int material = -1;  // index into Scene::materials
+};
+
+struct Surface {
+  std::string name;        // OBJ group/object name, or the geometry entry's "surface"
+  std::string file;        // the file it came from
+  std::optional<double> max_edge_m;  // meshing override (m)
+};
+
+enum class LightDistribution { Isotropic, Lambertian };
+
+struct PointLight {
+  std::string name;
+  Vec3 position_m{0, 0, 0};
+  // Luminous intensity along the reference direction (cd). For an isotropic source
+  // this is Φ / (4π); for a Lambertian one I(θ) = intensity_cd · cos θ about `axis`.
+  double intensity_cd = 0;
+  Rgb color{1, 1, 1};      // chromaticity, normalised to Y = 1
+  LightDistribution distribution = LightDistribution::Isotropic;
+  Vec3 axis{0, 0, -1};     // reference direction for non-isotropic distributions
+
+  double flux_lm() const;  // total luminous flux (lm)
+  double intensity_towards_cd(const Vec3 &dir_unit) const;  // I in direction dir (cd)
+};
+
+struct GridPoint {
+  Vec3 position_m;
+  Vec3 normal;  // unit
+};
+
+struct Grid {
+  std::string name;
+  std::vector<GridPoint> points;
+  int nu = 0, nv = 0;  // rectangle resolution; 0 for an explicit point list
+};
+
+struct View {
+  std::string name;
+  Vec3 eye_m{0, 0, 0};
+  Vec3 look_at_m{0, 0, 1};
+  Vec3 up{0, 1, 0};
+  double vfov_deg = 45;
+  int width = 512, height = 512;
+  int spp = 4;
+};
+
+struct MeshingSettings {
+  double max_edge_m = 0.25;  // default maximum patch edge length (m)
+};
+
+struct SolverSettings {
+  std::string method = "auto";       // auto | gauss-seidel | jacobi | progressive | direct
+  double tolerance = 1e-4;           // relative residual (gathering) / unshot fraction (progressive)
+  int rays_per_pair = 16;            // visibility rays per patch pair, 4..32
+  std::uint64_t seed = 1;
+  double memory_budget_gib = 2.0;    // dense matrix budget
+  int max_iterations = 1000;
+};
+
+struct Scene {
+  std::string name;
+  std::filesystem::path source;        // the scene file
+  std::vector<Material> materials;
+  std::vector<Surface> surfaces;
+  std::vector<InputTriangle> triangles;
+  std::vector<PointLight> lights;
+  std::vector<Grid> grids;
+  std::vector<View> views;
+  MeshingSettings meshing;
+  SolverSettings solver;
+  std::vector<std::string> warnings;   // what loading noticed but could go on with
+  std::size_t dropped_degenerate = 0;  // degenerate input faces dropped on load
+  double input_area_m2 = 0;            // area of the kept input faces (m²)
+
+  int find_material(const std::string &name) const;  // -1 if absent
+};
+
+// Reads a scene file (.json), or a bare .obj with its MTL as a scene. Throws InputError.
+Scene load_scene(const std::filesystem::path &path);
+
+}  // namespace lw

@@ -1,0 +1,441 @@
+// Geometry readers: OBJ + MTL through tinyobjloader (groups and materials survive), PLY and
+// OFF through OpenMesh. A validating pass over OBJ text gives line numbers to errors.
+#include "geometry_io.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace lw {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower(std::string s) {
+  for (auto &c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string at_line(std::size_t line) { return "line " + std::to_string(line); }
+
+// What the validating pass over an OBJ file learns: the line and material name of every
+// face, in file order (the order tinyobjloader's shapes concatenate to).
+struct ObjScan {
+  std::vector<std::size_t> face_line;
+  std::vector<std::string> face_material;  // "" before any usemtl
+  std::vector<std::size_t> vertex_line;
+  std::map<std::string, std::size_t> newmtl_line;  // from the MTL files, for messages
+};
+
+bool parse_double(const std::string &tok, double &out) {
+  const char *s = tok.c_str();
+  char *end = nullptr;
+  out = std::strtod(s, &end);
+  return end != s && *end == '\0';
+}
+
+bool parse_index(const std::string &tok, long &out) {
+  if (tok.empty()) return false;
+  const char *s = tok.c_str();
+  char *end = nullptr;
+  out = std::strtol(s, &end, 10);
+  return end != s && *end == '\0' && out != 0;
+}
+
+std::vector<std::string> split(const std::string &s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+void scan_mtl(const fs::path &mtl, ObjScan &scan) {
+  std::ifstream in(mtl);
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream ls(line);
+    std::string kw, name;
+    ls >> kw;
+    if (kw == "newmtl") {
+      std::getline(ls >> std::ws, name);
+      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
+      scan.newmtl_line.emplace(name, n);
+    }
+  }
+}
+
+ObjScan scan_obj(const fs::path &path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "", "cannot open file (missing or unreadable)");
+  static const char *ignored[] = {"vp", "s", "l", "p", "cstype", "deg", "bmat", "step", "curv",
+                                  "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end",
+                                  "con", "mg", "bevel", "c_interp", "d_interp", "lod", "usemap",
+                                  "maplib", "shadow_obj", "trace_obj", "ctech", "stech"};
+  ObjScan scan;
+  std::string line, material;
+  std::size_t nv = 0, nvt = 0, nvn = 0;
+  const std::string file = path.string();
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string kw;
+    if (!(ls >> kw) || kw[0] == '#') continue;
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    auto bad = [&](const std::string &what) {
+      throw InputError(file, at_line(n), what + ": \"" + line + "\"");
+    };
+    if (kw == "v" || kw == "vn" || kw == "vt") {
+      const std::size_t lo = kw == "vt" ? 1 : 3, hi = kw == "v" ? 7 : 3;
+      if (tok.size() < lo || tok.size() > hi) bad("wrong number of coordinates");
+      for (std::size_t i = 0; i < tok.size(); ++i) {
+        double x;
+        if (!parse_double(tok[i], x)) bad("\"" + tok[i] + "\" is not a number");
+        if (!std::isfinite(x)) bad("non-finite coordinate (NaN or infinity)");
+      }
+      if (kw == "v") {
+        ++nv;
+        scan.vertex_line.push_back(n);
+      } else if (kw == "vt") {
+        ++nvt;
+      } else {
+        ++nvn;
+      }
+    } else if (kw == "f") {
+      if (tok.size() < 3) bad("a face needs at least 3 vertices");
+      for (const auto &t : tok) {
+        auto parts = split(t, '/');
+        if (parts.size() > 3) bad("malformed face vertex \"" + t + "\"");
+        const std::size_t counts[3] = {nv, nvt, nvn};
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+          if (k > 0 && parts[k].empty()) continue;
+          long idx;
+          if (!parse_index(parts[k], idx)) bad("malformed face vertex \"" + t + "\"");
+          const long count = long(counts[k]);
+          if ((idx > 0 && idx > count) || (idx < 0 && -idx > count))
+            bad("face index " + std::to_string(idx) + " refers to an element not yet defined");
+        }
+      }
+      scan.face_line.push_back(n);
+      scan.face_material.push_back(material);
+    } else if (kw == "usemtl") {
+      if (tok.empty()) bad("usemtl needs a material name");
+      std::getline(std::istringstream(line.substr(line.find("usemtl") + 6)) >> std::ws, material);
+      while (!material.empty() && material.back() == ' ') material.pop_back();
+    } else if (kw == "mtllib") {
+      if (tok.empty()) bad("mtllib needs a file name");
+      for (const auto &t : tok) {
+        fs::path mtl = path.parent_path() / t;
+        if (!fs::exists(mtl)) bad("material library \"" + t + "\" not found next to the OBJ");
+        scan_mtl(mtl, scan);
+      }
+    } else if (kw == "g" || kw == "o") {
+      // group / object names: handled by tinyobjloader
+    } else {
+      bool known = false;
+      for (const char *k : ignored) known = known || kw == k;
+      if (!known) bad("unknown OBJ statement \"" + kw + "\"");
+    }
+  }
+  return scan;
+}
+
+Rgb rgb_of(const tinyobj::real_t v[3]) { return {double(v[0]), double(v[1]), double(v[2])}; }
+
+// Finds or creates the scene's material `name`. MTL materials come from `mtl`; a name that
+// neither the MTL nor the scene file defines is an error at `file`/`where`.
+int resolve_material(Scene &scene, LoadContext &ctx, const std::string &name,
+                     const tinyobj::material_t *mtl, const std::string &mtl_file,
+                     std::size_t mtl_line, const std::string &file, const std::string &where) {
+  int id = scene.find_material(name);
+  if (id >= 0) return id;
+  Material m;
+  m.name = name;
+  std::pair<std::string, std::string> origin;
+  if (mtl) {
+    m.diffuse = rgb_of(mtl->diffuse);
+    m.emission_lm_m2 = rgb_of(mtl->emission);
+    m.specular = rgb_of(mtl->specular);
+    m.phong_exponent = mtl->shininess > 0 ? mtl->shininess : m.phong_exponent;
+    m.ior = mtl->ior >= 1 ? mtl->ior : 1.0;
+    const double t = 1.0 - double(mtl->dissolve);
+    m.transmittance = Rgb(t, t, t);
+    origin = {mtl_file, "material \"" + name + "\"" + (mtl_line ? " (" + at_line(mtl_line) + ")" : "")};
+  } else if (ctx.scene_materials.count(name)) {
+    origin = {file, "/materials/" + name};
+  } else {
+    throw InputError(file, where, "unknown material name \"" + name + "\"");
+  }
+  scene.materials.push_back(m);
+  ctx.material_origin.push_back(origin);
+  return int(scene.materials.size()) - 1;
+}
+
+int resolve_surface(Scene &scene, const std::string &name, const std::string &file) {
+  for (std::size_t i = 0; i < scene.surfaces.size(); ++i)
+    if (scene.surfaces[i].name == name && scene.surfaces[i].file == file) return int(i);
+  scene.surfaces.push_back({name, file, std::nullopt});
+  return int(scene.surfaces.size()) - 1;
+}
+
+// Adds one polygon (scene-space corners) to the scene, triangulated; counts what it drops.
+void add_polygon(Scene &scene, const std::vector<Vec3> &poly, int surface, int material) {
+  auto tris = triangulate_polygon(poly);
+  if (tris.empty()) {
+    ++scene.dropped_degenerate;
+    return;
+  }
+  for (const auto &t : tris) {
+    InputTriangle tri{{poly[t[0]], poly[t[1]], poly[t[2]]}, surface, material};
+    const double l = std::max({(tri.p[1] - tri.p[0]).squaredNorm(), (tri.p[2] - tri.p[1]).squaredNorm(),
+                               (tri.p[0] - tri.p[2]).squaredNorm()});
+    const double a = 0.5 * (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).norm();
+    if (!(a > 1e-12 * l) || !(l > 0)) {
+      ++scene.dropped_degenerate;
+      continue;
+    }
+    scene.input_area_m2 += a;
+    scene.triangles.push_back(tri);
+  }
+}
+
+void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
+  const std::string file = req.path.string();
+  ObjScan scan = scan_obj(req.path);
+
+  tinyobj::ObjReaderConfig cfg;
+  cfg.triangulate = false;
+  cfg.vertex_color = false;
+  cfg.mtl_search_path = req.path.parent_path().string();
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(file, cfg))
+    throw InputError(file, "", "OBJ could not be read: " + reader.Error());
+  const auto &attrib = reader.GetAttrib();
+  const auto &shapes = reader.GetShapes();
+  const auto &mtls = reader.GetMaterials();
+
+  std::vector<Vec3> verts(attrib.vertices.size() / 3);
+  for (std::size_t i = 0; i < verts.size(); ++i) {
+    Vec3 p(attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]);
+    verts[i] = req.transform * p;
+  }
+  std::size_t nfaces = 0;
+  for (const auto &s : shapes) nfaces += s.mesh.num_face_vertices.size();
+  const bool lines_known = nfaces == scan.face_line.size();
+  const std::string mtl_file = [&] {
+    std::ifstream in(req.path);
+    std::string l;
+    while (std::getline(in, l)) {
+      std::istringstream ls(l);
+      std::string kw, name;
+      if (ls >> kw >> name && kw == "mtllib") return (req.path.parent_path() / name).string();
+    }
+    return std::string();
+  }();
+
+  std::optional<int> forced_material;
+  if (req.material)
+    forced_material = resolve_material(scene, ctx, *req.material, nullptr, "", 0, req.scene_file,
+                                       req.where + "/material");
+  std::map<int, int> mtl_to_scene;  // tinyobj material id -> scene material
+  std::size_t face = 0;
+  for (const auto &shape : shapes) {
+    const std::string sname = shape.name.empty() ? req.path.stem().string() : shape.name;
+    const int surface = resolve_surface(scene, sname, file);
+    std::size_t offset = 0;
+    for (std::size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++face) {
+      const std::size_t nv = shape.mesh.num_face_vertices[f];
+      const std::string where = lines_known ? at_line(scan.face_line[face]) : "face " + std::to_string(face + 1);
+      int material;
+      if (forced_material) {
+        material = *forced_material;
+      } else {
+        const int mid = shape.mesh.material_ids[f];
+        if (mid >= 0 && mid < int(mtls.size())) {
+          auto it = mtl_to_scene.find(mid);
+          if (it == mtl_to_scene.end()) {
+            const auto &m = mtls[mid];
+            auto ln = scan.newmtl_line.find(m.name);
+            const int id = resolve_material(scene, ctx, m.name, &m, mtl_file,
+                                            ln == scan.newmtl_line.end() ? 0 : ln->second, file, where);
+            it = mtl_to_scene.emplace(mid, id).first;
+          }
+          material = it->second;
+        } else {
+          const std::string name = lines_known ? scan.face_material[face] : "";
+          if (name.empty())
+            throw InputError(file, where, "face has no material: no usemtl before it, and the scene "
+                                          "gives no \"material\" for this file");
+          material = resolve_material(scene, ctx, name, nullptr, "", 0, file, where);
+        }
+      }
+      std::vector<Vec3> poly;
+      std::vector<int> ids;
+      for (std::size_t k = 0; k < nv; ++k) {
+        const int vi = shape.mesh.indices[offset + k].vertex_index;
+        if (vi < 0 || std::size_t(vi) >= verts.size())
+          throw InputError(file, where, "face refers to a vertex that does not exist");
+        if (std::find(ids.begin(), ids.end(), vi) != ids.end()) continue;  // repeated vertex
+        ids.push_back(vi);
+        poly.push_back(verts[vi]);
+      }
+      offset += nv;
+      add_polygon(scene, poly, surface, material);
+    }
+  }
+}
+
+// The face count a PLY or OFF header announces, to detect faces OpenMesh's reader drops.
+long header_face_count(const fs::path &path, const std::string &ext) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (ext == ".ply") {
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string a, b;
+      long n;
+      if (ls >> a >> b >> n && a == "element" && b == "face") return n;
+      if (line.rfind("end_header", 0) == 0) break;
+    }
+  } else {
+    bool magic = false;
+    while (std::getline(in, line)) {
+      auto h = line.find('#');
+      if (h != std::string::npos) line.resize(h);
+      std::istringstream ls(line);
+      std::string first;
+      if (!(ls >> first)) continue;
+      if (!magic && first.find("OFF") != std::string::npos) {
+        magic = true;
+        std::string rest;
+        if (!(ls >> rest)) continue;
+        first = rest;
+      }
+      long nv, nf;
+      std::istringstream ls2(first + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
+      if (ls2 >> nv >> nf) return nf;
+      return -1;
+    }
+  }
+  return -1;
+}
+
+void load_openmesh(const GeometryRequest &req, Scene &scene, LoadContext &ctx, const std::string &ext) {
+  const std::string file = req.path.string();
+  if (!fs::exists(req.path)) throw InputError(file, "", "cannot open file (missing or unreadable)");
+  if (!req.material)
+    throw InputError(req.scene_file, req.where,
+                     "PLY and OFF files carry no materials: give this geometry entry a \"material\"");
+  const int material = resolve_material(scene, ctx, *req.material, nullptr, "", 0, req.scene_file,
+                                        req.where + "/material");
+  const int surface = resolve_surface(scene, req.surface.value_or(req.path.stem().string()), file);
+  OpenMesh::PolyMesh_ArrayKernelT<OpenMesh::DefaultTraitsDouble> mesh;
+  OpenMesh::IO::Options opt;
+  if (!OpenMesh::IO::read_mesh(mesh, file, opt))
+    throw InputError(file, "", "OpenMesh could not read this " + ext.substr(1) + " file (malformed?)");
+  for (auto v : mesh.vertices()) {
+    const auto &p = mesh.point(v);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw InputError(file, "vertex " + std::to_string(v.idx()), "non-finite coordinate (NaN or infinity)");
+  }
+  const long announced = header_face_count(req.path, ext);
+  if (announced > long(mesh.n_faces()))
+    scene.warnings.push_back(file + ": OpenMesh's reader kept " + std::to_string(mesh.n_faces()) + " of " +
+                             std::to_string(announced) +
+                             " faces (non-manifold or degenerate faces are dropped); convert to OBJ to keep them");
+  for (auto f : mesh.faces()) {
+    std::vector<Vec3> poly;
+    for (auto v : mesh.fv_range(f)) {
+      const auto &p = mesh.point(v);
+      poly.push_back(req.transform * Vec3(p[0], p[1], p[2]));
+    }
+    add_polygon(scene, poly, surface, material);
+  }
+}
+
+}  // namespace
+
+std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<Vec3> &poly) {
+  const int n = int(poly.size());
+  std::vector<std::array<int, 3>> out;
+  if (n < 3) return out;
+  if (n == 3) return {{0, 1, 2}};
+  // Newell's normal, then ear clipping in the plane it defines.
+  Vec3 nrm(0, 0, 0);
+  for (int i = 0; i < n; ++i) nrm += poly[i].cross(poly[(i + 1) % n]);
+  if (!(nrm.norm() > 0)) return out;
+  nrm.normalize();
+  const Vec3 a = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+  const Vec3 b = nrm.cross(a);
+  std::vector<Eigen::Vector2d> q(n);
+  for (int i = 0; i < n; ++i) q[i] = {poly[i].dot(a), poly[i].dot(b)};
+  auto cross2 = [](const Eigen::Vector2d &o, const Eigen::Vector2d &p, const Eigen::Vector2d &r) {
+    return (p - o).x() * (r - o).y() - (p - o).y() * (r - o).x();
+  };
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  int guard = 0;
+  while (idx.size() > 3 && guard++ < 4 * n * n) {
+    const int m = int(idx.size());
+    bool clipped = false;
+    for (int i = 0; i < m; ++i) {
+      const int i0 = idx[(i + m - 1) % m], i1 = idx[i], i2 = idx[(i + 1) % m];
+      if (cross2(q[i0], q[i1], q[i2]) <= 0) continue;  // reflex or flat corner
+      bool inside = false;
+      for (int j : idx) {
+        if (j == i0 || j == i1 || j == i2) continue;
+        if (cross2(q[i0], q[i1], q[j]) >= 0 && cross2(q[i1], q[i2], q[j]) >= 0 &&
+            cross2(q[i2], q[i0], q[j]) >= 0) {
+          inside = true;
+          break;
+        }
+      }
+      if (inside) continue;
+      out.push_back({i0, i1, i2});
+      idx.erase(idx.begin() + i);
+      clipped = true;
+      break;
+    }
+    if (!clipped) {  // not simple, or collinear runs: fall back to a fan of what is left
+      for (std::size_t k = 1; k + 1 < idx.size(); ++k) out.push_back({idx[0], idx[k], idx[k + 1]});
+      return out;
+    }
+  }
+  if (idx.size() == 3) out.push_back({idx[0], idx[1], idx[2]});
+  return out;
+}
+
+void load_geometry(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
+  const std::string ext = lower(req.path.extension().string());
+  if (ext == ".obj") {
+    if (req.surface)
+      throw InputError(req.scene_file, req.where + "/surface",
+                       "OBJ files name their own surfaces (groups); \"surface\" is for PLY and OFF");
+    load_obj(req, scene, ctx);
+  } else if (ext == ".ply" || ext == ".off") {
+    load_openmesh(req, scene, ctx, ext);
+  } else {
+    throw InputError(req.scene_file, req.where + "/file",
+                     "unsupported geometry format \"" + ext + "\" (obj, ply, off)");
+  }
+}
+
+}  // namespace lw

@@ -1,0 +1,326 @@
+// Planar regions, their refinement into patches, and the OpenMesh patch mesh.
+#include "lightwell/meshing.h"
+
+#include "refine.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+namespace lw {
+
+namespace {
+
+// Triangles of one surface and material whose normals stay within this angle of the
+// region's seed triangle form one planar region. The Cornell Box's left wall, a quad that
+// is 3 mm out of plane over 0.55 m (0.3°), stays one region.
+constexpr double kRegionCosTolerance = 0.99985;  // cos 1°
+
+struct PosKey {
+  double x, y, z;
+  bool operator==(const PosKey &o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PosHash {
+  std::size_t operator()(const PosKey &k) const {
+    std::uint64_t h = 1469598103934665603ull, b;
+    for (double d : {k.x, k.y, k.z}) {
+      d = d == 0 ? 0 : d;  // -0 == +0
+      std::memcpy(&b, &d, 8);
+      h = (h ^ b) * 1099511628211ull;
+    }
+    return std::size_t(h);
+  }
+};
+
+Vec3 tri_normal(const InputTriangle &t) { return (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]); }
+
+// Disconnected pieces of one surface closer than this to a common plane are one region.
+constexpr double kCoplanarDistance_m = 1e-4;
+// Merging disconnected pieces compares every pair; curved surfaces with many pieces skip it.
+constexpr std::size_t kMaxPiecesToMerge = 64;
+
+// Splits the triangles (indices into `tris`) of one surface and material into near-coplanar
+// regions: grown across shared vertices while the normal stays within 1° of the seed's,
+// then coplanar pieces (touching at T-junctions, or apart) are merged.
+std::vector<std::vector<int>> planar_regions(const std::vector<InputTriangle> &tris,
+                                             const std::vector<int> &members) {
+  std::unordered_map<PosKey, int, PosHash> weld;
+  std::vector<std::array<int, 3>> vid(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 &p = tris[members[i]].p[k];
+      vid[i][k] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(weld.size())).first->second;
+    }
+  std::vector<std::vector<int>> vertex_faces(weld.size());
+  for (std::size_t i = 0; i < members.size(); ++i)
+    for (int k = 0; k < 3; ++k) vertex_faces[vid[i][k]].push_back(int(i));
+
+  std::vector<Vec3> normal(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) normal[i] = tri_normal(tris[members[i]]).normalized();
+  std::vector<int> region(members.size(), -1);
+  std::vector<std::vector<int>> pieces;  // indices into members
+  for (std::size_t s = 0; s < members.size(); ++s) {
+    if (region[s] >= 0) continue;
+    const int r = int(pieces.size());
+    pieces.emplace_back();
+    std::vector<int> stack{int(s)};
+    region[s] = r;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      pieces[r].push_back(i);
+      for (int k = 0; k < 3; ++k)
+        for (int j : vertex_faces[vid[i][k]])
+          if (region[j] < 0 && normal[j].dot(normal[s]) >= kRegionCosTolerance) {
+            region[j] = r;
+            stack.push_back(j);
+          }
+    }
+  }
+
+  // Union of coplanar pieces: same orientation, and every vertex near the other's plane.
+  std::vector<int> parent(pieces.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  if (pieces.size() > 1 && pieces.size() <= kMaxPiecesToMerge) {
+    for (std::size_t a = 0; a < pieces.size(); ++a)
+      for (std::size_t b = a + 1; b < pieces.size(); ++b) {
+        const int sa = pieces[a][0], sb = pieces[b][0];
+        if (normal[sa].dot(normal[sb]) < kRegionCosTolerance) continue;
+        const Vec3 &o = tris[members[sa]].p[0];
+        bool coplanar = true;
+        for (int i : pieces[b])
+          for (int k = 0; k < 3 && coplanar; ++k)
+            coplanar = std::abs(normal[sa].dot(tris[members[i]].p[k] - o)) <= kCoplanarDistance_m;
+        if (coplanar) parent[find(int(b))] = find(int(a));
+      }
+  }
+  std::map<int, std::vector<int>> merged;
+  for (std::size_t p = 0; p < pieces.size(); ++p)
+    for (int i : pieces[p]) merged[find(int(p))].push_back(members[i]);
+  std::vector<std::vector<int>> out;
+  for (auto &[root, list] : merged) out.push_back(std::move(list));
+  return out;
+}
+
+struct RegionPatches {
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> faces;
+  int surface = -1, material = -1;
+};
+
+// Refines one region: project to its mean plane, refine in 2D, and lift every vertex back
+// with the affine map of the input triangle that holds it, so each patch lies exactly in
+// its input triangle and the area is conserved.
+RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std::vector<int> &members,
+                               double max_edge_m) {
+  RegionPatches out;
+  out.surface = tris[members[0]].surface;
+  out.material = tris[members[0]].material;
+
+  double longest = 0;
+  for (int i : members)
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (tris[i].p[(k + 1) % 3] - tris[i].p[k]).norm());
+  if (longest <= max_edge_m) {  // already fine enough: the input triangles are the patches
+    std::unordered_map<PosKey, int, PosHash> weld;
+    for (int i : members) {
+      std::array<int, 3> f;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 &p = tris[i].p[k];
+        auto [it, fresh] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(out.vertices.size()));
+        if (fresh) out.vertices.push_back(p);
+        f[k] = it->second;
+      }
+      out.faces.push_back(f);
+    }
+    return out;
+  }
+
+  Vec3 n(0, 0, 0);
+  for (int i : members) n += tri_normal(tris[i]);
+  n.normalize();
+  const Vec3 a = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+  const Vec3 b = n.cross(a);
+  const Vec3 o = tris[members[0]].p[0];
+  double min_cos = 1;
+  std::vector<std::array<Eigen::Vector2d, 3>> flat(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const InputTriangle &t = tris[members[i]];
+    min_cos = std::min(min_cos, tri_normal(t).normalized().dot(n));
+    for (int k = 0; k < 3; ++k) flat[i][k] = {(t.p[k] - o).dot(a), (t.p[k] - o).dot(b)};
+  }
+  // Projection shortens an edge by at most the cosine of its triangle's tilt, so the 2D
+  // bound is tightened by it to keep the 3D edges under max_edge_m.
+  const detail::Refined2D r = detail::refine_region(flat, max_edge_m * min_cos * (1 - 1e-9));
+
+  std::vector<int> holder(r.vertices.size(), -1);
+  for (std::size_t f = 0; f < r.faces.size(); ++f)
+    for (int v : r.faces[f])
+      if (holder[v] < 0) holder[v] = r.source[f];
+  std::vector<int> remap(r.vertices.size(), -1);
+  for (std::size_t v = 0; v < r.vertices.size(); ++v) {
+    if (holder[v] < 0) continue;
+    const auto &t2 = flat[holder[v]];
+    const InputTriangle &t3 = tris[members[holder[v]]];
+    auto cross = [](const Eigen::Vector2d &p, const Eigen::Vector2d &q, const Eigen::Vector2d &s) {
+      return (q - p).x() * (s - p).y() - (q - p).y() * (s - p).x();
+    };
+    const Eigen::Vector2d &p = r.vertices[v];
+    const double area = cross(t2[0], t2[1], t2[2]);
+    const double b0 = cross(p, t2[1], t2[2]) / area, b1 = cross(t2[0], p, t2[2]) / area;
+    remap[v] = int(out.vertices.size());
+    out.vertices.push_back(b0 * t3.p[0] + b1 * t3.p[1] + (1 - b0 - b1) * t3.p[2]);
+  }
+  for (const auto &f : r.faces) out.faces.push_back({remap[f[0]], remap[f[1]], remap[f[2]]});
+  return out;
+}
+
+}  // namespace
+
+// Assembles PatchMesh objects from per-region vertex and face lists.
+class PatchMeshBuilder {
+public:
+  static PatchMesh build(const std::vector<RegionPatches> &regions) {
+    PatchMesh pm;
+    OMesh &m = pm.mesh_;
+    PatchProperties &h = pm.props_;
+    m.add_property(h.area_m2, "area_m2");
+    m.add_property(h.normal, "normal");
+    m.add_property(h.centroid_m, "centroid_m");
+    m.add_property(h.surface, "surface_id");
+    m.add_property(h.material, "material_id");
+    m.add_property(h.region, "region_id");
+    for (std::size_t r = 0; r < regions.size(); ++r) {
+      const RegionPatches &rp = regions[r];
+      std::vector<OMesh::VertexHandle> vh(rp.vertices.size());
+      for (std::size_t v = 0; v < rp.vertices.size(); ++v) {
+        const Vec3 &p = rp.vertices[v];
+        vh[v] = m.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
+      }
+      for (const auto &f : rp.faces) {
+        const Vec3 &p0 = rp.vertices[f[0]], &p1 = rp.vertices[f[1]], &p2 = rp.vertices[f[2]];
+        const Vec3 cr = (p1 - p0).cross(p2 - p0);
+        const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
+        if (!(cr.norm() > 1e-12 * l2)) continue;  // a refinement sliver of no area
+        OMesh::FaceHandle fh = m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
+        if (!fh.is_valid()) {
+          // Non-manifold input within a region: the face gets its own vertices.
+          OMesh::VertexHandle w[3];
+          for (int k = 0; k < 3; ++k) {
+            const Vec3 &p = rp.vertices[f[k]];
+            w[k] = m.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
+          }
+          fh = m.add_face(w[0], w[1], w[2]);
+        }
+        Patch patch;
+        patch.v[0] = p0;
+        patch.v[1] = p1;
+        patch.v[2] = p2;
+        patch.normal = cr.normalized();
+        patch.area_m2 = 0.5 * cr.norm();
+        patch.centroid_m = (p0 + p1 + p2) / 3.0;
+        patch.surface = rp.surface;
+        patch.material = rp.material;
+        patch.region = int(r);
+        if (std::size_t(fh.idx()) != pm.patches_.size())
+          throw std::logic_error("patch mesh: face index out of step with patch list");
+        m.property(h.area_m2, fh) = patch.area_m2;
+        m.property(h.normal, fh) = patch.normal;
+        m.property(h.centroid_m, fh) = patch.centroid_m;
+        m.property(h.surface, fh) = patch.surface;
+        m.property(h.material, fh) = patch.material;
+        m.property(h.region, fh) = patch.region;
+        pm.patches_.push_back(patch);
+      }
+    }
+    pm.region_count_ = int(regions.size());
+    return pm;
+  }
+};
+
+PatchMesh PatchMesh::from_triangles(const std::vector<InputTriangle> &tris, const std::vector<int> &regions) {
+  std::map<int, RegionPatches> by_region;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const int r = regions.empty() ? int(i) : regions[i];
+    RegionPatches &rp = by_region[r];
+    rp.surface = tris[i].surface;
+    rp.material = tris[i].material;
+    std::array<int, 3> f;
+    for (int k = 0; k < 3; ++k) {
+      int found = -1;
+      for (std::size_t v = 0; v < rp.vertices.size() && found < 0; ++v)
+        if (rp.vertices[v] == tris[i].p[k]) found = int(v);
+      if (found < 0) {
+        found = int(rp.vertices.size());
+        rp.vertices.push_back(tris[i].p[k]);
+      }
+      f[k] = found;
+    }
+    rp.faces.push_back(f);
+  }
+  std::vector<RegionPatches> list;
+  for (auto &[r, rp] : by_region) list.push_back(std::move(rp));
+  return PatchMeshBuilder::build(list);
+}
+
+double PatchMesh::total_area_m2() const {
+  double a = 0;
+  for (const auto &p : patches_) a += p.area_m2;
+  return a;
+}
+
+double PatchMesh::max_edge_m() const {
+  double e = 0;
+  for (const auto &p : patches_)
+    for (int k = 0; k < 3; ++k) e = std::max(e, (p.v[(k + 1) % 3] - p.v[k]).norm());
+  return e;
+}
+
+PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
+  // Group by (surface, material), then split into planar regions.
+  std::map<std::pair<int, int>, std::vector<int>> groups;
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i)
+    groups[{scene.triangles[i].surface, scene.triangles[i].material}].push_back(int(i));
+  std::vector<std::vector<int>> regions;
+  for (const auto &[key, members] : groups)
+    for (auto &r : planar_regions(scene.triangles, members)) regions.push_back(std::move(r));
+
+  std::vector<RegionPatches> refined(regions.size());
+  tbb::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
+    const InputTriangle &t0 = scene.triangles[regions[r][0]];
+    double edge = scene.meshing.max_edge_m;
+    if (scene.materials[t0.material].max_edge_m) edge = *scene.materials[t0.material].max_edge_m;
+    if (scene.surfaces[t0.surface].max_edge_m) edge = *scene.surfaces[t0.surface].max_edge_m;
+    refined[r] = refine_region_3d(scene.triangles, regions[r], edge);
+  });
+  PatchMesh mesh = PatchMeshBuilder::build(refined);
+
+  if (stats) {
+    *stats = MeshingStats{};
+    stats->surfaces = scene.surfaces.size();
+    stats->regions = regions.size();
+    stats->patches = mesh.size();
+    stats->vertices = mesh.mesh().n_vertices();
+    stats->dropped_degenerate = scene.dropped_degenerate;
+    stats->input_area_m2 = scene.input_area_m2;
+    stats->patch_area_m2 = mesh.total_area_m2();
+    stats->max_edge_m = mesh.max_edge_m();
+    if (!mesh.patches().empty()) {
+      auto [lo, hi] = std::minmax_element(mesh.patches().begin(), mesh.patches().end(),
+                                          [](const Patch &x, const Patch &y) { return x.area_m2 < y.area_m2; });
+      stats->min_patch_area_m2 = lo->area_m2;
+      stats->max_patch_area_m2 = hi->area_m2;
+    }
+  }
+  return mesh;
+}
+
+}  // namespace lw

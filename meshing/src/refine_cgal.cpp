@@ -1,0 +1,134 @@
+// The one CGAL translation unit: constrained Delaunay refinement of a planar region.
+#include "refine.h"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesh_vertex_base_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+namespace lw::detail {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
+using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+// Exact predicates: touching or T-junction constraints from neighbouring input faces are
+// split where they meet instead of aborting the triangulation.
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
+using Point = CDT::Point;
+
+// A uniform grid of input-triangle bounding boxes, to find the triangle holding a point.
+class TriangleLocator {
+public:
+  explicit TriangleLocator(const std::vector<std::array<Eigen::Vector2d, 3>> &tris) : tris_(tris) {
+    lo_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::max());
+    Eigen::Vector2d hi = -lo_;
+    for (const auto &t : tris)
+      for (const auto &p : t) {
+        lo_ = lo_.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    n_ = std::max(1, int(std::sqrt(double(tris.size()))));
+    cell_ = ((hi - lo_) / n_).cwiseMax(Eigen::Vector2d::Constant(1e-300));
+    cells_.resize(std::size_t(n_) * n_);
+    for (int i = 0; i < int(tris.size()); ++i) {
+      Eigen::Vector2d a = tris[i][0].cwiseMin(tris[i][1]).cwiseMin(tris[i][2]);
+      Eigen::Vector2d b = tris[i][0].cwiseMax(tris[i][1]).cwiseMax(tris[i][2]);
+      auto [x0, y0] = cell_of(a);
+      auto [x1, y1] = cell_of(b);
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) cells_[std::size_t(y) * n_ + x].push_back(i);
+    }
+  }
+
+  // The triangle whose smallest barycentric coordinate of p is largest (p inside it, or
+  // nearest to inside where round-off puts p on an edge).
+  int locate(const Eigen::Vector2d &p) const {
+    auto [x, y] = cell_of(p);
+    int best = -1;
+    double best_min = -std::numeric_limits<double>::max();
+    for (int i : cells_[std::size_t(y) * n_ + x]) {
+      const auto &t = tris_[i];
+      const double area = cross(t[0], t[1], t[2]);
+      const double b0 = cross(p, t[1], t[2]) / area, b1 = cross(t[0], p, t[2]) / area;
+      const double m = std::min({b0, b1, 1 - b0 - b1});
+      if (m > best_min) {
+        best_min = m;
+        best = i;
+      }
+    }
+    return best_min > -1e-6 ? best : -1;
+  }
+
+private:
+  static double cross(const Eigen::Vector2d &o, const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  }
+  std::pair<int, int> cell_of(const Eigen::Vector2d &p) const {
+    auto clampi = [&](double v) { return std::clamp(int(v), 0, n_ - 1); };
+    return {clampi((p.x() - lo_.x()) / cell_.x()), clampi((p.y() - lo_.y()) / cell_.y())};
+  }
+  const std::vector<std::array<Eigen::Vector2d, 3>> &tris_;
+  Eigen::Vector2d lo_, cell_;
+  int n_ = 1;
+  std::vector<std::vector<int>> cells_;
+};
+
+}  // namespace
+
+Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris, double max_edge) {
+  CDT cdt;
+  for (const auto &t : tris) {
+    Point p[3] = {{t[0].x(), t[0].y()}, {t[1].x(), t[1].y()}, {t[2].x(), t[2].y()}};
+    CDT::Vertex_handle v[3] = {cdt.insert(p[0]), cdt.insert(p[1]), cdt.insert(p[2])};
+    for (int k = 0; k < 3; ++k)
+      if (v[k] != v[(k + 1) % 3]) cdt.insert_constraint(v[k], v[(k + 1) % 3]);
+  }
+  // Seeds inside every input triangle: the domain is exactly the union of the triangles,
+  // so concave regions and holes are never meshed.
+  std::vector<Point> seeds;
+  seeds.reserve(tris.size());
+  for (const auto &t : tris) {
+    const Eigen::Vector2d c = (t[0] + t[1] + t[2]) / 3.0;
+    seeds.emplace_back(c.x(), c.y());
+  }
+  // Aspect bound 0.125 = sin² of a 20.7° smallest angle, which Delaunay refinement is
+  // guaranteed to reach; the size bound is the longest allowed edge.
+  CGAL::refine_Delaunay_mesh_2(cdt, seeds.begin(), seeds.end(), Criteria(0.125, max_edge), true);
+
+  Refined2D out;
+  std::unordered_map<CDT::Vertex_handle, int> vid;
+  TriangleLocator locator(tris);
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) continue;
+    Eigen::Vector2d c(0, 0);
+    std::array<int, 3> face;
+    for (int k = 0; k < 3; ++k) {
+      auto v = f->vertex(k);
+      auto it = vid.find(v);
+      if (it == vid.end()) {
+        it = vid.emplace(v, int(out.vertices.size())).first;
+        out.vertices.emplace_back(v->point().x(), v->point().y());
+      }
+      face[k] = it->second;
+      c += out.vertices[it->second];
+    }
+    const int src = locator.locate(c / 3.0);
+    if (src < 0) continue;  // outside every input triangle (cannot happen with the seeds)
+    out.faces.push_back(face);
+    out.source.push_back(src);
+  }
+  return out;
+}
+
+}  // namespace lw::detail

@@ -1,0 +1,434 @@
+// Reading scene files: JSON scenes (docs/scene-format.md) and bare OBJ scenes.
+#include "lightwell/scene.h"
+
+#include "geometry_io.h"
+#include "json_reader.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace lw {
+
+namespace fs = std::filesystem;
+using detail::JsonNode;
+
+InputError::InputError(std::string file, std::string where, std::string what)
+    : std::runtime_error(file + (where.empty() ? "" : ": " + where) + ": " + what),
+      file_(std::move(file)), where_(std::move(where)), reason_(std::move(what)) {}
+
+double PointLight::flux_lm() const {
+  switch (distribution) {
+    case LightDistribution::Isotropic: return 4 * M_PI * intensity_cd;
+    case LightDistribution::Lambertian: return M_PI * intensity_cd;
+  }
+  return 0;
+}
+
+double PointLight::intensity_towards_cd(const Vec3 &dir) const {
+  switch (distribution) {
+    case LightDistribution::Isotropic: return intensity_cd;
+    case LightDistribution::Lambertian: return intensity_cd * std::max(0.0, dir.dot(axis));
+  }
+  return 0;
+}
+
+int Scene::find_material(const std::string &name) const {
+  for (std::size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == name) return int(i);
+  return -1;
+}
+
+namespace {
+
+std::string read_text(const fs::path &path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "", "cannot open file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// nlohmann reports a byte offset; turn it into "line L, column C".
+std::string line_col(const std::string &text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+Rgb normalise_to_y1(const JsonNode &n) {
+  Rgb c = n.rgb();
+  if ((c < 0).any()) n.fail("a colour cannot be negative");
+  double y = luminance_y(c);
+  if (!(y > 0)) n.fail("a colour must have positive luminance Y");
+  return c / y;
+}
+
+void check_reflectance(const Rgb &r, const std::string &file, const std::string &where,
+                       const char *what) {
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(r[c]))
+      throw InputError(file, where, std::string(what) + " is not a finite number");
+    if (r[c] < 0 || r[c] >= 1) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s channel %d is %g; it must lie in [0, 1)", what, c, r[c]);
+      throw InputError(file, where,
+                       std::string(buf) + (r[c] >= 1 ? ": a surface that reflects all the light it "
+                                                       "receives makes the radiosity solve diverge"
+                                                     : ": a reflectance cannot be negative"));
+    }
+  }
+}
+
+// Applies the fields of a JSON material object on top of `m`.
+void apply_material_fields(Material &m, const JsonNode &n) {
+  n.expect_keys({"diffuse", "emission_lm_m2", "emission_flux_lm", "emission_color", "specular",
+                 "phong_exponent", "transmittance", "ior", "max_edge_m", "comment"});
+  if (n.has("diffuse")) {
+    m.diffuse = n.at("diffuse").rgb();
+    check_reflectance(m.diffuse, n.file(), n.at("diffuse").path(), "diffuse reflectance");
+  }
+  if (n.has("emission_lm_m2")) {
+    m.emission_lm_m2 = n.at("emission_lm_m2").rgb();
+    if ((m.emission_lm_m2 < 0).any()) n.at("emission_lm_m2").fail("exitance cannot be negative");
+  }
+  if (n.has("emission_flux_lm")) {
+    double phi = n.at("emission_flux_lm").number();
+    if (phi < 0) n.at("emission_flux_lm").fail("flux cannot be negative");
+    m.emission_flux_lm = phi;
+  }
+  if (n.has("emission_color")) m.emission_color = normalise_to_y1(n.at("emission_color"));
+  if (n.has("emission_lm_m2") && n.has("emission_flux_lm"))
+    n.fail("give either emission_lm_m2 or emission_flux_lm, not both");
+  if (n.has("specular")) {
+    m.specular = n.at("specular").rgb();
+    check_reflectance(m.specular, n.file(), n.at("specular").path(), "specular reflectance");
+  }
+  if (n.has("phong_exponent")) m.phong_exponent = n.at("phong_exponent").number_in(0, 1e6);
+  if (n.has("transmittance")) {
+    m.transmittance = n.at("transmittance").rgb();
+    check_reflectance(m.transmittance, n.file(), n.at("transmittance").path(), "transmittance");
+  }
+  if (n.has("ior")) m.ior = n.at("ior").number_in(1.0, 5.0);
+  if (n.has("max_edge_m")) m.max_edge_m = n.at("max_edge_m").positive("max_edge_m");
+}
+
+Eigen::Affine3d read_transform(const JsonNode &g) {
+  double s = 1;
+  Vec3 scale(1, 1, 1);
+  if (g.has("scale")) {
+    const JsonNode n = g.at("scale");
+    if (n.raw().is_number()) {
+      s = n.positive("scale");
+      scale = Vec3(s, s, s);
+    } else {
+      scale = n.vec3();
+      if (!(scale.array() > 0).all()) n.fail("every scale factor must be positive");
+    }
+  }
+  Vec3 rot(0, 0, 0), tr(0, 0, 0);
+  if (g.has("rotate_deg")) rot = g.at("rotate_deg").vec3();
+  if (g.has("translate_m")) tr = g.at("translate_m").vec3();
+  // Scale, then rotate about x, y, z in that order (fixed axes), then translate.
+  const double d2r = M_PI / 180;
+  Eigen::Affine3d t = Eigen::Translation3d(tr) * Eigen::AngleAxisd(rot[2] * d2r, Vec3::UnitZ()) *
+                      Eigen::AngleAxisd(rot[1] * d2r, Vec3::UnitY()) *
+                      Eigen::AngleAxisd(rot[0] * d2r, Vec3::UnitX()) * Eigen::Scaling(scale);
+  return t;
+}
+
+Grid read_grid(const JsonNode &n, int index) {
+  Grid grid;
+  n.expect_keys({"name", "origin_m", "u_m", "v_m", "counts", "normal", "points", "comment"});
+  grid.name = n.has("name") ? n.at("name").string() : "grid" + std::to_string(index);
+  if (n.has("points")) {
+    if (n.has("origin_m") || n.has("counts")) n.fail("give either points or a rectangle, not both");
+    const JsonNode pts = n.at("points");
+    if (!pts.is_array() || pts.size() == 0) pts.fail("expected a non-empty array of points");
+    std::optional<Vec3> common;
+    if (n.has("normal")) common = n.at("normal").unit_vec3();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const JsonNode p = pts.at(i);
+      GridPoint gp;
+      if (p.is_array()) {
+        gp.position_m = p.vec3();
+        if (!common) p.fail("a point without its own normal needs the grid's \"normal\"");
+        gp.normal = *common;
+      } else {
+        p.expect_keys({"position_m", "normal"});
+        gp.position_m = p.at("position_m").vec3();
+        if (p.has("normal")) gp.normal = p.at("normal").unit_vec3();
+        else if (common) gp.normal = *common;
+        else p.fail("missing normal");
+      }
+      grid.points.push_back(gp);
+    }
+    return grid;
+  }
+  const Vec3 o = n.at("origin_m").vec3(), u = n.at("u_m").vec3(), v = n.at("v_m").vec3();
+  const JsonNode counts = n.at("counts");
+  if (!counts.is_array() || counts.size() != 2) counts.fail("expected [nu, nv]");
+  grid.nu = int(counts.at(0).integer(1, 100000));
+  grid.nv = int(counts.at(1).integer(1, 100000));
+  if (std::size_t(grid.nu) * std::size_t(grid.nv) > 10'000'000) counts.fail("more than 10 million points");
+  Vec3 normal = u.cross(v);
+  if (n.has("normal")) normal = n.at("normal").unit_vec3();
+  else if (!(normal.norm() > 1e-12)) n.fail("u_m and v_m are parallel: the grid has no normal");
+  normal.normalize();
+  // Points sit at the centres of the nu × nv cells, as EN 12464-1 and CIE grids do.
+  for (int j = 0; j < grid.nv; ++j)
+    for (int i = 0; i < grid.nu; ++i)
+      grid.points.push_back({o + (i + 0.5) / grid.nu * u + (j + 0.5) / grid.nv * v, normal});
+  return grid;
+}
+
+View read_view(const JsonNode &n, int index) {
+  View v;
+  n.expect_keys({"name", "eye_m", "look_at_m", "up", "vfov_deg", "size", "spp", "comment"});
+  v.name = n.has("name") ? n.at("name").string() : "view" + std::to_string(index);
+  v.eye_m = n.at("eye_m").vec3();
+  v.look_at_m = n.at("look_at_m").vec3();
+  if (n.has("up")) v.up = n.at("up").unit_vec3();
+  if (!((v.look_at_m - v.eye_m).norm() > 1e-9)) n.fail("eye_m and look_at_m coincide");
+  if ((v.look_at_m - v.eye_m).normalized().cross(v.up).norm() < 1e-6)
+    n.fail("up is parallel to the viewing direction");
+  if (n.has("vfov_deg")) v.vfov_deg = n.at("vfov_deg").number_in(0.1, 179);
+  if (n.has("size")) {
+    const JsonNode s = n.at("size");
+    if (!s.is_array() || s.size() != 2) s.fail("expected [width, height]");
+    v.width = int(s.at(0).integer(1, 16384));
+    v.height = int(s.at(1).integer(1, 16384));
+  }
+  if (n.has("spp")) v.spp = int(n.at("spp").integer(1, 65536));
+  return v;
+}
+
+PointLight read_light(const JsonNode &n, int index) {
+  PointLight l;
+  n.expect_keys({"name", "type", "position_m", "flux_lm", "intensity_cd", "color", "distribution",
+                 "axis", "comment"});
+  l.name = n.has("name") ? n.at("name").string() : "light" + std::to_string(index);
+  if (n.has("type") && n.at("type").string() != "point")
+    n.at("type").fail("only \"point\" lights are supported; area sources are emissive materials");
+  l.position_m = n.at("position_m").vec3();
+  if (n.has("distribution")) {
+    std::string d = n.at("distribution").string();
+    if (d == "isotropic") l.distribution = LightDistribution::Isotropic;
+    else if (d == "lambertian") l.distribution = LightDistribution::Lambertian;
+    else n.at("distribution").fail("unknown distribution \"" + d + "\" (isotropic, lambertian)");
+  }
+  if (n.has("axis")) l.axis = n.at("axis").unit_vec3();
+  if (n.has("flux_lm") == n.has("intensity_cd")) n.fail("give exactly one of flux_lm and intensity_cd");
+  if (n.has("intensity_cd")) {
+    l.intensity_cd = n.at("intensity_cd").number();
+    if (l.intensity_cd < 0) n.at("intensity_cd").fail("intensity cannot be negative");
+  } else {
+    double phi = n.at("flux_lm").number();
+    if (phi < 0) n.at("flux_lm").fail("flux cannot be negative");
+    l.intensity_cd = phi / (l.distribution == LightDistribution::Isotropic ? 4 * M_PI : M_PI);
+  }
+  if (n.has("color")) l.color = normalise_to_y1(n.at("color"));
+  return l;
+}
+
+void read_solver(SolverSettings &s, const JsonNode &n) {
+  n.expect_keys({"method", "tolerance", "rays_per_pair", "seed", "memory_budget_gib",
+                 "max_iterations", "comment"});
+  if (n.has("method")) {
+    s.method = n.at("method").string();
+    if (s.method != "auto" && s.method != "gauss-seidel" && s.method != "jacobi" &&
+        s.method != "progressive" && s.method != "direct")
+      n.at("method").fail("unknown method \"" + s.method +
+                          "\" (auto, gauss-seidel, jacobi, progressive, direct)");
+  }
+  if (n.has("tolerance")) s.tolerance = n.at("tolerance").number_in(1e-12, 0.5);
+  if (n.has("rays_per_pair")) s.rays_per_pair = int(n.at("rays_per_pair").integer(1, 1024));
+  if (n.has("seed")) s.seed = std::uint64_t(n.at("seed").integer(0, (1LL << 62)));
+  if (n.has("memory_budget_gib")) s.memory_budget_gib = n.at("memory_budget_gib").number_in(0, 1024);
+  if (n.has("max_iterations")) s.max_iterations = int(n.at("max_iterations").integer(1, 100000000));
+}
+
+// Sets emission_lm_m2 of flux-specified materials from the area that uses them, and checks
+// the scene for what cannot be solved.
+void finish_scene(Scene &scene) {
+  std::vector<double> area(scene.materials.size(), 0.0);
+  for (const auto &t : scene.triangles) area[t.material] += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    Material &m = scene.materials[i];
+    if (m.emission_flux_lm) {
+      if (area[i] <= 0) {
+        if (*m.emission_flux_lm > 0)
+          throw InputError(scene.source.string(), "/materials/" + m.name + "/emission_flux_lm",
+                           "no face uses this material, so its flux has nowhere to go");
+        continue;
+      }
+      m.emission_lm_m2 = m.emission_color * (*m.emission_flux_lm / area[i]);
+    }
+  }
+  if (scene.triangles.empty())
+    throw InputError(scene.source.string(), "/geometry", "the scene has no faces");
+  for (const auto &t : scene.triangles) {
+    for (const auto &p : t.p)
+      if (p.cwiseAbs().maxCoeff() > 1e7)
+        throw InputError(scene.source.string(), "/geometry",
+                         "a vertex lies more than 10,000 km from the origin: check the scale "
+                         "(lengths are in metres)");
+  }
+}
+
+// MTL-sourced values are checked once the scene's overrides are applied, so that a scene
+// can correct an MTL's reflectance of 1. Errors name the MTL and its newmtl line.
+void validate_materials(Scene &scene, const LoadContext &ctx) {
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material &m = scene.materials[i];
+    const auto &[f, where] = ctx.material_origin[i];
+    check_reflectance(m.diffuse, f, where, "diffuse reflectance (Kd)");
+    check_reflectance(m.specular, f, where, "specular reflectance (Ks)");
+    check_reflectance(m.transmittance, f, where, "transmittance (1 - d, or Tr)");
+    if ((m.emission_lm_m2 < 0).any() || !m.emission_lm_m2.isFinite().all())
+      throw InputError(f, where, "emission (Ke) must be finite and non-negative");
+    const Rgb sum = m.diffuse + m.specular + m.transmittance;
+    if (sum.maxCoeff() >= 1)
+      throw InputError(f, where, "diffuse + specular reflectance + transmittance reach " +
+                                     JsonNode::fmt(sum.maxCoeff()) +
+                                     " in one channel; the sum must stay below 1 to conserve energy");
+  }
+}
+
+}  // namespace
+
+Scene load_scene(const fs::path &path) {
+  Scene scene;
+  scene.source = path;
+  const std::string file = path.string();
+  std::string ext = path.extension().string();
+  for (auto &c : ext) c = char(std::tolower(c));
+
+  if (ext == ".obj") {
+    scene.name = path.stem().string();
+    GeometryRequest req;
+    req.path = path;
+    req.scene_file = file;
+    LoadContext ctx;
+    load_geometry(req, scene, ctx);
+    validate_materials(scene, ctx);
+    finish_scene(scene);
+    return scene;
+  }
+
+  const std::string text = read_text(path);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error &e) {
+    std::string msg = e.what();
+    auto pos = msg.find("parse error");
+    throw InputError(file, line_col(text, e.byte > 0 ? e.byte - 1 : 0),
+                     "malformed JSON: " + (pos == std::string::npos ? msg : msg.substr(pos)));
+  }
+  const JsonNode root(doc, file, "");
+  if (!root.is_object()) root.fail("a scene file must hold a JSON object");
+  root.expect_keys({"name", "geometry", "materials", "lights", "grids", "views", "meshing", "solver",
+                    "comment", "expected"});
+  scene.name = root.has("name") ? root.at("name").string() : path.stem().string();
+
+  // Scene materials: overrides (by name) of MTL materials, or new ones.
+  std::map<std::string, JsonNode> overrides;
+  LoadContext ctx;
+  if (root.has("materials")) {
+    const JsonNode mats = root.at("materials");
+    if (!mats.is_object()) mats.fail("expected an object of materials keyed by name");
+    for (auto it = mats.raw().begin(); it != mats.raw().end(); ++it) {
+      overrides.emplace(it.key(), JsonNode(*it, file, "/materials/" + it.key()));
+      ctx.scene_materials.insert(it.key());
+    }
+  }
+
+  const JsonNode geo = root.at("geometry");
+  if (!geo.is_array() || geo.size() == 0) geo.fail("expected a non-empty array of geometry files");
+  for (std::size_t gi = 0; gi < geo.size(); ++gi) {
+    const JsonNode g = geo.at(gi);
+    g.expect_keys({"file", "scale", "rotate_deg", "translate_m", "material", "surface", "comment"});
+    GeometryRequest req;
+    const fs::path rel = g.at("file").string();
+    req.path = rel.is_absolute() ? rel : path.parent_path() / rel;
+    req.where = g.path();
+    req.scene_file = file;
+    req.transform = read_transform(g);
+    if (g.has("material")) req.material = g.at("material").string();
+    if (g.has("surface")) req.surface = g.at("surface").string();
+    load_geometry(req, scene, ctx);
+  }
+  // Scene materials that no geometry used are still defined (and may be referenced later).
+  for (auto &[name, node] : overrides) {
+    int id = scene.find_material(name);
+    if (id < 0) {
+      Material m;
+      m.name = name;
+      scene.materials.push_back(m);
+      ctx.material_origin.push_back({file, node.path()});
+      id = int(scene.materials.size()) - 1;
+    }
+    apply_material_fields(scene.materials[id], node);
+  }
+  validate_materials(scene, ctx);
+
+  if (root.has("lights")) {
+    const JsonNode ls = root.at("lights");
+    if (!ls.is_array()) ls.fail("expected an array of lights");
+    for (std::size_t i = 0; i < ls.size(); ++i) scene.lights.push_back(read_light(ls.at(i), int(i)));
+  }
+  if (root.has("grids")) {
+    const JsonNode gs = root.at("grids");
+    if (!gs.is_array()) gs.fail("expected an array of grids");
+    for (std::size_t i = 0; i < gs.size(); ++i) scene.grids.push_back(read_grid(gs.at(i), int(i)));
+  }
+  if (root.has("views")) {
+    const JsonNode vs = root.at("views");
+    if (!vs.is_array()) vs.fail("expected an array of views");
+    for (std::size_t i = 0; i < vs.size(); ++i) scene.views.push_back(read_view(vs.at(i), int(i)));
+  }
+  if (root.has("meshing")) {
+    const JsonNode m = root.at("meshing");
+    m.expect_keys({"max_edge_m", "per_surface", "per_material", "comment"});
+    if (m.has("max_edge_m")) scene.meshing.max_edge_m = m.at("max_edge_m").positive("max_edge_m");
+    if (m.has("per_material")) {
+      const JsonNode pm = m.at("per_material");
+      if (!pm.is_object()) pm.fail("expected an object keyed by material name");
+      for (auto it = pm.raw().begin(); it != pm.raw().end(); ++it) {
+        const JsonNode e(*it, file, pm.path() + "/" + it.key());
+        int id = scene.find_material(it.key());
+        if (id < 0) e.fail("unknown material name \"" + it.key() + "\"");
+        scene.materials[id].max_edge_m = e.positive("max_edge_m");
+      }
+    }
+    if (m.has("per_surface")) {
+      const JsonNode ps = m.at("per_surface");
+      if (!ps.is_object()) ps.fail("expected an object keyed by surface name");
+      for (auto it = ps.raw().begin(); it != ps.raw().end(); ++it) {
+        const JsonNode e(*it, file, ps.path() + "/" + it.key());
+        bool found = false;
+        for (auto &s : scene.surfaces)
+          if (s.name == it.key()) {
+            s.max_edge_m = e.positive("max_edge_m");
+            found = true;
+          }
+        if (!found) e.fail("unknown surface name \"" + it.key() + "\"");
+      }
+    }
+  }
+  if (root.has("solver")) read_solver(scene.solver, root.at("solver"));
+  finish_scene(scene);
+  return scene;
+}
+
+}  // namespace lw

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test data: bundled scenes and the shared reference folder.
+set(LIGHTWELL_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
+
+function(lightwell_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main lightwell_warnings)
+  target_compile_definitions(${name} PRIVATE
+    LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
+    LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(meshing)

@@ -1,0 +1,3 @@
+lightwell_test(meshing_tests scene_test.cpp meshing_test.cpp bad_input_test.cpp)
+target_link_libraries(meshing_tests PRIVATE lightwell::meshing)
+add_dependencies(meshing_tests lightwell)
