@@ -4,7 +4,11 @@
 #include "lightwell/meshing.h"
 #include "lightwell/progress.h"
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
 #include <memory>
 
 namespace lw::app {
@@ -27,6 +31,20 @@ int run_mesh(const MeshOptions &o) {
     mesh = mesh_scene(scene, &st);
     p.add();
   }
+  // Patches tile the input exactly; less area means input faces of one surface and material
+  // that overlap in one plane, which the mesher covers once.
+  if (st.patch_area_m2 < st.input_area_m2 * (1 - 1e-6))
+    std::fprintf(stderr,
+                 "lightwell: warning: the patches cover %.6g m² of the input faces' %.6g m²: faces of one "
+                 "surface and material overlap, and are meshed once\n",
+                 st.patch_area_m2, st.input_area_m2);
+  // The output's folder is made only now, so that bad input leaves nothing behind.
+  const std::filesystem::path folder = std::filesystem::path(o.output).parent_path();
+  std::error_code ec;
+  if (!folder.empty() && !std::filesystem::is_directory(folder) &&
+      !std::filesystem::create_directories(folder, ec))
+    throw std::runtime_error("cannot write " + o.output + ": cannot create folder " + folder.string() +
+                             (ec ? " (" + ec.message() + ")" : ""));
   write_patches_vtp(o.output, scene, mesh);
   std::printf("scene        %s\n", scene.name.c_str());
   std::printf("surfaces     %zu (%zu planar regions, %zu materials)\n", st.surfaces, st.regions,
@@ -50,7 +68,20 @@ Action add_mesh_command(CLI::App &app) {
   cmd->add_option("-o,--output", o->output, "Output .vtp file (VTK XML PolyData, opens in ParaView)")
       ->capture_default_str();
   cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string &v) -> std::string {
+            double x = 0;
+            try {
+              std::size_t used = 0;
+              x = std::stod(v, &used);
+              if (used != v.size()) return "expected a length in metres, got \"" + v + "\"";
+            } catch (const std::exception &) {
+              return "expected a length in metres, got \"" + v + "\"";
+            }
+            if (!(x > 0) || !std::isfinite(x)) return "the edge length must be positive and finite (m), got " + v;
+            return "";
+          },
+          "LENGTH_M"));
   return [o] { return run_mesh(*o); };
 }
 

@@ -10,5 +10,7 @@ namespace lw::app {
 using Action = std::function<int()>;
 
 Action add_mesh_command(CLI::App &app);
+Action add_solve_command(CLI::App &app);
+Action add_batch_command(CLI::App &app);
 
 }  // namespace lw::app

@@ -4,7 +4,10 @@
 #include "lightwell/progress.h"
 #include "lightwell/viewer.h"
 
+#include <tbb/global_control.h>
+
 #include <cstdio>
+#include <memory>
 #include <exception>
 #include <map>
 
@@ -19,6 +22,11 @@ int main(int argc, char **argv) {
   std::map<const CLI::App *, lw::app::Action> actions;
   auto reg = [&](lw::app::Action a) { actions[app.get_subcommands({}).back()] = std::move(a); };
   reg(lw::app::add_mesh_command(app));
+  reg(lw::app::add_solve_command(app));
+  reg(lw::app::add_batch_command(app));
+  int threads = 0;
+  app.add_option("--threads", threads, "Worker threads (default: all cores); results do not depend on it")
+      ->check(CLI::PositiveNumber);
 
   try {
     app.parse(argc, argv);
@@ -26,6 +34,9 @@ int main(int argc, char **argv) {
     return app.exit(e);
   }
   lw::Progress::set_enabled(!quiet);
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
   for (const CLI::App *sub : app.get_subcommands()) {
     try {
       return actions.at(sub)();

@@ -1,7 +1,11 @@
 # lightwell::solver — patches to radiosities. Embree stays inside src/.
 add_library(lightwell_solver src/version.cpp)
 add_library(lightwell::solver ALIAS lightwell_solver)
+# The radiosity system, direct light, vertex radiosities, grids and the baked file.
+target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/baked_io.cpp)
 target_include_directories(lightwell_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_solver
   PUBLIC lightwell::meshing
   PRIVATE embree TBB::tbb lightwell_warnings)
+# Form factors: the ray engine (Embree) and the estimators over it.
+target_sources(lightwell_solver PRIVATE src/ray_engine.cpp src/form_factors.cpp src/occluders.cpp)

@@ -4,7 +4,7 @@ Each polygon goes into a named group with a material. Orientation is explicit: t
 caller says which way the polygon must face, and the writer orders its vertices so that
 the right-hand normal points that way. Coordinates are written in the unit given.
 """
-import math
+import os
 
 
 def sub(a, b):
@@ -80,12 +80,13 @@ class ObjWriter:
             for key in ("Ns", "Ni", "d"):
                 if m[key] is not None:
                     mtl.append("%s %.4f" % (key, m[key]))
-        with open(obj_path.rsplit("/", 1)[0] + "/" + mtl_name, "w") as f:
+        with open(os.path.join(os.path.dirname(os.path.abspath(obj_path)), mtl_name), "w") as f:
             f.write("\n".join(mtl) + "\n")
 
 
-def box_sides(writer, group, material, corners_xz, y0, y1, top=True, outward_from=None):
-    """A prism: vertical sides between y0 and y1 over the 2D polygon `corners_xz`, and its top."""
+def box_sides(writer, group, material, corners_xz, y0, y1, top=True, bottom=False):
+    """A prism: vertical sides between y0 and y1 over the 2D polygon `corners_xz`, its top
+    (facing up) if `top`, and its bottom (facing down) if `bottom`. Every face faces out."""
     cx = sum(c[0] for c in corners_xz) / len(corners_xz)
     cz = sum(c[1] for c in corners_xz) / len(corners_xz)
     centre = [cx, (y0 + y1) / 2, cz]
@@ -96,9 +97,34 @@ def box_sides(writer, group, material, corners_xz, y0, y1, top=True, outward_fro
                             [[a[0], y0, a[1]], [b[0], y0, b[1]], [b[0], y1, b[1]], [a[0], y1, a[1]]], centre)
     if top:
         writer.polygon(group, material, [[c[0], y1, c[1]] for c in corners_xz], [0, 1, 0])
+    if bottom:
+        writer.polygon(group, material, [[c[0], y0, c[1]] for c in corners_xz], [0, -1, 0])
+
+
+def axis_box(writer, group, material, x0, x1, y0, y1, z0, z1, top=True, bottom=False):
+    """An axis-aligned box [x0,x1] x [y0,y1] x [z0,z1], faces out (see box_sides)."""
+    box_sides(writer, group, material, [(x0, z0), (x1, z0), (x1, z1), (x0, z1)], y0, y1, top, bottom)
 
 
 def rect_with_hole(outer, hole):
     """Splits an axis-aligned rectangle [u0,u1]x[v0,v1] minus a hole into 4 rectangles."""
     (u0, u1, v0, v1), (h0, h1, k0, k1) = outer, hole
     return [(u0, h0, v0, v1), (h1, u1, v0, v1), (h0, h1, v0, k0), (h0, h1, k1, v1)]
+
+
+def rect_with_holes(outer, holes):
+    """Splits an axis-aligned rectangle [u0,u1]x[v0,v1] minus non-overlapping rectangular
+    holes [h0,h1]x[k0,k1] into rectangles: strips in u between the holes' edges, each cut
+    around the holes that span it. Empty rectangles (a hole on the border) are left out."""
+    u0, u1, v0, v1 = outer
+    us = sorted({u0, u1} | {h[0] for h in holes} | {h[1] for h in holes})
+    rects = []
+    for a, b in zip(us, us[1:]):
+        v = v0
+        for k0, k1 in sorted((h[2], h[3]) for h in holes if h[0] <= a and h[1] >= b):
+            if k0 > v:
+                rects.append((a, b, v, k0))
+            v = max(v, k1)
+        if v < v1:
+            rects.append((a, b, v, v1))
+    return rects

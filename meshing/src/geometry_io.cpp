@@ -28,13 +28,25 @@ std::string lower(std::string s) {
 
 std::string at_line(std::size_t line) { return "line " + std::to_string(line); }
 
+// What the validating pass over an MTL file learns about one material: where it is defined,
+// and the value and line of each statement lightwell uses. lightwell takes these values
+// from here rather than from tinyobjloader, which reads a one-number colour as (r, 0, 0)
+// (MTL means grey), "d -halo v" as d = 0, and fills absent statements with its own defaults.
+struct MtlInfo {
+  std::string file;
+  std::size_t newmtl_line = 0;
+  std::map<std::string, std::size_t> key_line;  // "Kd" -> line
+  std::map<std::string, Rgb> value;             // "Kd" -> colour; a scalar as (v, v, v)
+};
+
 // What the validating pass over an OBJ file learns: the line and material name of every
 // face, in file order (the order tinyobjloader's shapes concatenate to).
 struct ObjScan {
   std::vector<std::size_t> face_line;
   std::vector<std::string> face_material;  // "" before any usemtl
+  std::vector<std::size_t> face_usemtl_line;  // the line of that usemtl (0 before any)
   std::vector<std::size_t> vertex_line;
-  std::map<std::string, std::size_t> newmtl_line;  // from the MTL files, for messages
+  std::map<std::string, MtlInfo> mtl;      // from the MTL files, by material name
 };
 
 bool parse_double(const std::string &tok, double &out) {
@@ -67,18 +79,51 @@ std::vector<std::string> split(const std::string &s, char sep) {
   return out;
 }
 
+// Checks the numeric statements of an MTL file (a bad number is an error with its line) and
+// records what ObjScan::mtl describes. Statements lightwell does not use are ignored.
 void scan_mtl(const fs::path &mtl, ObjScan &scan) {
   std::ifstream in(mtl);
+  if (!in) throw InputError(mtl.string(), "", "cannot open material library (missing or unreadable)");
+  const std::string file = mtl.string();
   std::string line;
+  MtlInfo *cur = nullptr;
   for (std::size_t n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
-    std::string kw, name;
-    ls >> kw;
+    std::string kw;
+    if (!(ls >> kw) || kw[0] == '#') continue;
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    auto bad = [&](const std::string &what) {
+      throw InputError(file, at_line(n), what + ": \"" + line + "\"");
+    };
     if (kw == "newmtl") {
-      std::getline(ls >> std::ws, name);
-      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
-      scan.newmtl_line.emplace(name, n);
+      std::string name;
+      std::getline(std::istringstream(line.substr(line.find("newmtl") + 6)) >> std::ws, name);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
+      if (name.empty()) bad("newmtl needs a material name");
+      cur = &scan.mtl[name];
+      *cur = MtlInfo{};
+      cur->file = file;
+      cur->newmtl_line = n;
+      continue;
     }
+    const bool colour = kw == "Kd" || kw == "Ka" || kw == "Ks" || kw == "Ke" || kw == "Tf";
+    const bool scalar = kw == "Ns" || kw == "Ni" || kw == "d" || kw == "Tr" || kw == "illum";
+    if (!colour && !scalar) continue;
+    if (!cur) bad("\"" + kw + "\" before any newmtl");
+    if (kw == "d" && !tok.empty() && tok[0] == "-halo") tok.erase(tok.begin());
+    if (colour && !tok.empty() && (tok[0] == "spectral" || tok[0] == "xyz"))
+      bad("spectral and CIE XYZ colours are not supported: give r g b");
+    if (colour ? (tok.size() != 1 && tok.size() != 3) : tok.size() != 1)
+      bad(colour ? "expected 3 numbers (r g b) or 1 (grey)" : "expected 1 number");
+    double v[3];
+    for (std::size_t i = 0; i < tok.size(); ++i) {
+      if (!parse_double(tok[i], v[i])) bad("\"" + tok[i] + "\" is not a number");
+      if (!std::isfinite(v[i])) bad("non-finite value (NaN or infinity)");
+    }
+    cur->key_line[kw] = n;
+    cur->value[kw] = tok.size() == 1 ? Rgb(v[0], v[0], v[0]) : Rgb(v[0], v[1], v[2]);
   }
 }
 
@@ -91,7 +136,7 @@ ObjScan scan_obj(const fs::path &path) {
                                   "maplib", "shadow_obj", "trace_obj", "ctech", "stech"};
   ObjScan scan;
   std::string line, material;
-  std::size_t nv = 0, nvt = 0, nvn = 0;
+  std::size_t nv = 0, nvt = 0, nvn = 0, usemtl_line = 0;
   const std::string file = path.string();
   for (std::size_t n = 1; std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -136,10 +181,12 @@ ObjScan scan_obj(const fs::path &path) {
       }
       scan.face_line.push_back(n);
       scan.face_material.push_back(material);
+      scan.face_usemtl_line.push_back(usemtl_line);
     } else if (kw == "usemtl") {
       if (tok.empty()) bad("usemtl needs a material name");
       std::getline(std::istringstream(line.substr(line.find("usemtl") + 6)) >> std::ws, material);
       while (!material.empty() && material.back() == ' ') material.pop_back();
+      usemtl_line = n;
     } else if (kw == "mtllib") {
       if (tok.empty()) bad("mtllib needs a file name");
       for (const auto &t : tok) {
@@ -160,32 +207,49 @@ ObjScan scan_obj(const fs::path &path) {
 
 Rgb rgb_of(const tinyobj::real_t v[3]) { return {double(v[0]), double(v[1]), double(v[2])}; }
 
-// Finds or creates the scene's material `name`. MTL materials come from `mtl`; a name that
-// neither the MTL nor the scene file defines is an error at `file`/`where`.
+// Finds or creates the scene's material `name`. MTL materials come from `mtl` (with what
+// the scan learnt of it in `info`); a name that neither the MTL nor the scene file defines
+// is an error at `file`/`where`.
 int resolve_material(Scene &scene, LoadContext &ctx, const std::string &name,
-                     const tinyobj::material_t *mtl, const std::string &mtl_file,
-                     std::size_t mtl_line, const std::string &file, const std::string &where) {
+                     const tinyobj::material_t *mtl, const MtlInfo *info, const std::string &file,
+                     const std::string &where) {
   int id = scene.find_material(name);
   if (id >= 0) return id;
   Material m;
   m.name = name;
   std::pair<std::string, std::string> origin;
+  std::map<std::string, std::string> key_where;
   if (mtl) {
-    m.diffuse = rgb_of(mtl->diffuse);
-    m.emission_lm_m2 = rgb_of(mtl->emission);
-    m.specular = rgb_of(mtl->specular);
-    m.phong_exponent = mtl->shininess > 0 ? mtl->shininess : m.phong_exponent;
-    m.ior = mtl->ior >= 1 ? mtl->ior : 1.0;
-    const double t = 1.0 - double(mtl->dissolve);
-    m.transmittance = Rgb(t, t, t);
-    origin = {mtl_file, "material \"" + name + "\"" + (mtl_line ? " (" + at_line(mtl_line) + ")" : "")};
+    // The scan's values (see MtlInfo); tinyobjloader's only if there was no scan. An absent
+    // statement keeps lightwell's default (Material's initialisers).
+    auto get = [&](const char *k, std::optional<Rgb> fallback) -> std::optional<Rgb> {
+      if (!info) return fallback;
+      auto it = info->value.find(k);
+      return it == info->value.end() ? std::nullopt : std::optional<Rgb>(it->second);
+    };
+    const Rgb zero(0, 0, 0);
+    m.diffuse = get("Kd", rgb_of(mtl->diffuse)).value_or(m.diffuse);
+    m.emission_lm_m2 = get("Ke", rgb_of(mtl->emission)).value_or(zero);
+    m.specular = get("Ks", rgb_of(mtl->specular)).value_or(zero);
+    if (auto ns = get("Ns", std::nullopt)) m.phong_exponent = std::max(0.0, (*ns)[0]);
+    if (auto ni = get("Ni", std::nullopt); ni && (*ni)[0] >= 1) m.ior = (*ni)[0];
+    // Transmittance: 1 - d (dissolve), else Tr; d wins when both are given, as in tinyobjloader.
+    if (auto d = get("d", Rgb::Constant(double(mtl->dissolve)))) m.transmittance = Rgb::Constant(1.0) - *d;
+    else if (auto tr = get("Tr", std::nullopt)) m.transmittance = *tr;
+    else m.transmittance = zero;
+    const std::string mfile = info ? info->file : file;
+    const std::string label = "material \"" + name + "\"";
+    origin = {mfile, info && info->newmtl_line ? at_line(info->newmtl_line) + " (" + label + ")" : label};
+    if (info)
+      for (const auto &[k, line] : info->key_line) key_where[k] = at_line(line) + " (" + k + " of " + label + ")";
   } else if (ctx.scene_materials.count(name)) {
-    origin = {file, "/materials/" + name};
+    origin = {ctx.scene_file, "/materials/" + name};
   } else {
-    throw InputError(file, where, "unknown material name \"" + name + "\"");
+    throw InputError(file, where, "unknown material name \"" + name + "\": neither the MTL nor the scene's \"materials\" defines it");
   }
   scene.materials.push_back(m);
   ctx.material_origin.push_back(origin);
+  ctx.material_key_where.push_back(std::move(key_where));
   return int(scene.materials.size()) - 1;
 }
 
@@ -196,25 +260,27 @@ int resolve_surface(Scene &scene, const std::string &name, const std::string &fi
   return int(scene.surfaces.size()) - 1;
 }
 
-// Adds one polygon (scene-space corners) to the scene, triangulated; counts what it drops.
-void add_polygon(Scene &scene, const std::vector<Vec3> &poly, int surface, int material) {
-  auto tris = triangulate_polygon(poly);
-  if (tris.empty()) {
-    ++scene.dropped_degenerate;
-    return;
-  }
-  for (const auto &t : tris) {
-    InputTriangle tri{{poly[t[0]], poly[t[1]], poly[t[2]]}, surface, material};
+// Adds one polygon (scene-space corners) to the scene, triangulated. A face that keeps no
+// area (fewer than 3 distinct corners, or all of them collinear) is dropped and counted;
+// zero-area slivers of a kept face are left out silently (they carry no area).
+void add_polygon(Scene &scene, std::vector<Vec3> poly, int surface, int material) {
+  // Repeated corners in a row ("f 1 2 2 3", or equal positions) carry no edge.
+  std::vector<Vec3> clean;
+  for (const Vec3 &p : poly)
+    if (clean.empty() || p != clean.back()) clean.push_back(p);
+  while (clean.size() > 1 && clean.front() == clean.back()) clean.pop_back();
+  std::size_t kept = 0;
+  for (const auto &t : triangulate_polygon(clean)) {
+    InputTriangle tri{{clean[t[0]], clean[t[1]], clean[t[2]]}, surface, material};
     const double l = std::max({(tri.p[1] - tri.p[0]).squaredNorm(), (tri.p[2] - tri.p[1]).squaredNorm(),
                                (tri.p[0] - tri.p[2]).squaredNorm()});
     const double a = 0.5 * (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).norm();
-    if (!(a > 1e-12 * l) || !(l > 0)) {
-      ++scene.dropped_degenerate;
-      continue;
-    }
+    if (!(a > 1e-12 * l) || !(l > 0)) continue;
     scene.input_area_m2 += a;
     scene.triangles.push_back(tri);
+    ++kept;
   }
+  if (kept == 0) ++scene.dropped_degenerate;
 }
 
 void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
@@ -240,21 +306,20 @@ void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
   std::size_t nfaces = 0;
   for (const auto &s : shapes) nfaces += s.mesh.num_face_vertices.size();
   const bool lines_known = nfaces == scan.face_line.size();
-  const std::string mtl_file = [&] {
-    std::ifstream in(req.path);
-    std::string l;
-    while (std::getline(in, l)) {
-      std::istringstream ls(l);
-      std::string kw, name;
-      if (ls >> kw >> name && kw == "mtllib") return (req.path.parent_path() / name).string();
-    }
-    return std::string();
-  }();
+  auto mtl_info = [&](const std::string &name) -> const MtlInfo * {
+    auto it = scan.mtl.find(name);
+    return it == scan.mtl.end() ? nullptr : &it->second;
+  };
 
   std::optional<int> forced_material;
-  if (req.material)
-    forced_material = resolve_material(scene, ctx, *req.material, nullptr, "", 0, req.scene_file,
-                                       req.where + "/material");
+  if (req.material) {
+    // The entry's "material" may name a material of this OBJ's own MTL, or one of the scene's.
+    const tinyobj::material_t *own = nullptr;
+    for (const auto &m : mtls)
+      if (m.name == *req.material) own = &m;
+    forced_material = resolve_material(scene, ctx, *req.material, own, own ? mtl_info(own->name) : nullptr,
+                                       req.scene_file, req.where + "/material");
+  }
   std::map<int, int> mtl_to_scene;  // tinyobj material id -> scene material
   std::size_t face = 0;
   for (const auto &shape : shapes) {
@@ -273,9 +338,7 @@ void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
           auto it = mtl_to_scene.find(mid);
           if (it == mtl_to_scene.end()) {
             const auto &m = mtls[mid];
-            auto ln = scan.newmtl_line.find(m.name);
-            const int id = resolve_material(scene, ctx, m.name, &m, mtl_file,
-                                            ln == scan.newmtl_line.end() ? 0 : ln->second, file, where);
+            const int id = resolve_material(scene, ctx, m.name, &m, mtl_info(m.name), file, where);
             it = mtl_to_scene.emplace(mid, id).first;
           }
           material = it->second;
@@ -284,21 +347,19 @@ void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
           if (name.empty())
             throw InputError(file, where, "face has no material: no usemtl before it, and the scene "
                                           "gives no \"material\" for this file");
-          material = resolve_material(scene, ctx, name, nullptr, "", 0, file, where);
+          const std::size_t at = scan.face_usemtl_line[face];  // name the usemtl line
+          material = resolve_material(scene, ctx, name, nullptr, nullptr, file, at ? at_line(at) : where);
         }
       }
       std::vector<Vec3> poly;
-      std::vector<int> ids;
       for (std::size_t k = 0; k < nv; ++k) {
         const int vi = shape.mesh.indices[offset + k].vertex_index;
         if (vi < 0 || std::size_t(vi) >= verts.size())
           throw InputError(file, where, "face refers to a vertex that does not exist");
-        if (std::find(ids.begin(), ids.end(), vi) != ids.end()) continue;  // repeated vertex
-        ids.push_back(vi);
         poly.push_back(verts[vi]);
       }
       offset += nv;
-      add_polygon(scene, poly, surface, material);
+      add_polygon(scene, std::move(poly), surface, material);
     }
   }
 }
@@ -338,19 +399,51 @@ long header_face_count(const fs::path &path, const std::string &ext) {
   return -1;
 }
 
+// Whether an OFF file's header says BINARY (its body is then not text).
+bool off_is_binary(const fs::path &path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  while (std::getline(in, line)) {
+    line.resize(std::min(line.find('#'), line.size()));
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    return line.find("BINARY") != std::string::npos;
+  }
+  return false;
+}
+
+// An ASCII OFF file without its comments and blank lines.
+std::string strip_off_comments(const fs::path &path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    line.resize(std::min(line.find('#'), line.size()));
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    out += line + "\n";
+  }
+  return out;
+}
+
 void load_openmesh(const GeometryRequest &req, Scene &scene, LoadContext &ctx, const std::string &ext) {
   const std::string file = req.path.string();
   if (!fs::exists(req.path)) throw InputError(file, "", "cannot open file (missing or unreadable)");
   if (!req.material)
     throw InputError(req.scene_file, req.where,
                      "PLY and OFF files carry no materials: give this geometry entry a \"material\"");
-  const int material = resolve_material(scene, ctx, *req.material, nullptr, "", 0, req.scene_file,
-                                        req.where + "/material");
+  const int material =
+      resolve_material(scene, ctx, *req.material, nullptr, nullptr, req.scene_file, req.where + "/material");
   const int surface = resolve_surface(scene, req.surface.value_or(req.path.stem().string()), file);
   OpenMesh::PolyMesh_ArrayKernelT<OpenMesh::DefaultTraitsDouble> mesh;
   OpenMesh::IO::Options opt;
-  if (!OpenMesh::IO::read_mesh(mesh, file, opt))
-    throw InputError(file, "", "OpenMesh could not read this " + ext.substr(1) + " file (malformed?)");
+  bool read = false;
+  if (ext == ".off" && !off_is_binary(req.path)) {
+    // OFF allows "#" comments, which OpenMesh's reader does not skip (it then silently reads
+    // no faces): it gets the text without them.
+    std::istringstream text(strip_off_comments(req.path));
+    read = OpenMesh::IO::read_mesh(mesh, text, ".off", opt);
+  } else {
+    read = OpenMesh::IO::read_mesh(mesh, file, opt);
+  }
+  if (!read) throw InputError(file, "", "OpenMesh could not read this " + ext.substr(1) + " file (malformed?)");
   for (auto v : mesh.vertices()) {
     const auto &p = mesh.point(v);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
@@ -378,7 +471,8 @@ std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<Vec3> &pol
   std::vector<std::array<int, 3>> out;
   if (n < 3) return out;
   if (n == 3) return {{0, 1, 2}};
-  // Newell's normal, then ear clipping in the plane it defines.
+  // Newell's normal, then ear clipping in the plane it defines; the polygon is
+  // counter-clockwise in that plane by construction.
   Vec3 nrm(0, 0, 0);
   for (int i = 0; i < n; ++i) nrm += poly[i].cross(poly[(i + 1) % n]);
   if (!(nrm.norm() > 0)) return out;
@@ -392,34 +486,41 @@ std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<Vec3> &pol
   };
   std::vector<int> idx(n);
   for (int i = 0; i < n; ++i) idx[i] = i;
-  int guard = 0;
-  while (idx.size() > 3 && guard++ < 4 * n * n) {
+  while (idx.size() > 3) {
     const int m = int(idx.size());
-    bool clipped = false;
-    for (int i = 0; i < m; ++i) {
+    int ear = -1;
+    for (int i = 0; i < m && ear < 0; ++i) {
       const int i0 = idx[(i + m - 1) % m], i1 = idx[i], i2 = idx[(i + 1) % m];
       if (cross2(q[i0], q[i1], q[i2]) <= 0) continue;  // reflex or flat corner
-      bool inside = false;
+      bool blocked = false;
       for (int j : idx) {
-        if (j == i0 || j == i1 || j == i2) continue;
+        // Corners at the same place as the ear's own (the two ends of a keyhole's bridge, which
+        // joins a hole to the outline) do not block it.
+        if (poly[j] == poly[i0] || poly[j] == poly[i1] || poly[j] == poly[i2]) continue;
         if (cross2(q[i0], q[i1], q[j]) >= 0 && cross2(q[i1], q[i2], q[j]) >= 0 &&
             cross2(q[i2], q[i0], q[j]) >= 0) {
-          inside = true;
+          blocked = true;
           break;
         }
       }
-      if (inside) continue;
-      out.push_back({i0, i1, i2});
-      idx.erase(idx.begin() + i);
-      clipped = true;
-      break;
+      if (!blocked) ear = i;
     }
-    if (!clipped) {  // not simple, or collinear runs: fall back to a fan of what is left
+    if (ear < 0) {
+      // No ear: drop a flat corner (it bounds no area) and try again.
+      for (int i = 0; i < m && ear < 0; ++i)
+        if (cross2(q[idx[(i + m - 1) % m]], q[idx[i]], q[idx[(i + 1) % m]]) == 0) ear = i;
+      if (ear >= 0) {
+        idx.erase(idx.begin() + ear);
+        continue;
+      }
+      // Not a simple polygon: a fan of what is left is the best there is.
       for (std::size_t k = 1; k + 1 < idx.size(); ++k) out.push_back({idx[0], idx[k], idx[k + 1]});
       return out;
     }
+    out.push_back({idx[(ear + m - 1) % m], idx[ear], idx[(ear + 1) % m]});
+    idx.erase(idx.begin() + ear);
   }
-  if (idx.size() == 3) out.push_back({idx[0], idx[1], idx[2]});
+  out.push_back({idx[0], idx[1], idx[2]});
   return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -25,9 +26,12 @@ struct GeometryRequest {
 };
 
 struct LoadContext {
+  std::string scene_file;                 // the scene file, for materials it defines
   std::set<std::string> scene_materials;  // names the scene file defines
   // Per scene material: the file and place that defined it, for error messages.
   std::vector<std::pair<std::string, std::string>> material_origin;
+  // Per scene material: for MTL materials, "line N (Kd of material "x")" by statement.
+  std::vector<std::map<std::string, std::string>> material_key_where;
 };
 
 // Appends the file's faces (triangulated, transformed, degenerate ones dropped), its

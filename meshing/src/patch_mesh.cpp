@@ -117,9 +117,51 @@ struct RegionPatches {
   int surface = -1, material = -1;
 };
 
+// Which input edges of a region the refinement must keep (per member, edge k from corner k
+// to k+1): all but those shared by two consistently oriented triangles of one plane, such
+// as the diagonal of a planar quad. A kept diagonal would be a needless constraint, and a
+// long thin quad's diagonal meets its sides at a small angle, around which Delaunay
+// refinement packs tiny patches. Creases (the 1° a region may bend) stay constrained, so
+// that every patch lies in one plane.
+std::vector<std::array<bool, 3>> constrained_edges(const std::vector<InputTriangle> &tris,
+                                                   const std::vector<int> &members) {
+  std::vector<std::array<bool, 3>> constrained(members.size(), {true, true, true});
+  std::unordered_map<PosKey, int, PosHash> weld;
+  std::vector<std::array<int, 3>> vid(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 &p = tris[members[i]].p[k];
+      vid[i][k] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(weld.size())).first->second;
+    }
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> uses;  // edge -> (member, k)
+  for (std::size_t i = 0; i < members.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int a = vid[i][k], b = vid[i][(k + 1) % 3];
+      uses[{std::min(a, b), std::max(a, b)}].push_back({int(i), k});
+    }
+  auto longest = [&](const InputTriangle &t) {
+    return std::max({(t.p[1] - t.p[0]).norm(), (t.p[2] - t.p[1]).norm(), (t.p[0] - t.p[2]).norm()});
+  };
+  for (const auto &[edge, u] : uses) {
+    if (u.size() != 2) continue;
+    const auto [i, ki] = u[0];
+    const auto [j, kj] = u[1];
+    if (vid[i][ki] != vid[j][(kj + 1) % 3]) continue;  // both run the same way: a fold
+    const InputTriangle &ti = tris[members[i]], &tj = tris[members[j]];
+    const Vec3 ni = tri_normal(ti).normalized(), nj = tri_normal(tj).normalized();
+    // Coplanar: each triangle's far corner lies on the other's plane, to round-off.
+    const double tol = 1e-9 * std::max(longest(ti), longest(tj));
+    if (std::abs(ni.dot(tj.p[(kj + 2) % 3] - ti.p[ki])) <= tol &&
+        std::abs(nj.dot(ti.p[(ki + 2) % 3] - tj.p[kj])) <= tol)
+      constrained[i][ki] = constrained[j][kj] = false;
+  }
+  return constrained;
+}
+
 // Refines one region: project to its mean plane, refine in 2D, and lift every vertex back
-// with the affine map of the input triangle that holds it, so each patch lies exactly in
-// its input triangle and the area is conserved.
+// with the affine map of the input triangle that holds it. Each patch lies in one input
+// triangle, or across input triangles of one plane (where those maps agree), so the
+// patches tile the input exactly and the area is conserved.
 RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std::vector<int> &members,
                                double max_edge_m) {
   RegionPatches out;
@@ -159,7 +201,8 @@ RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std
   }
   // Projection shortens an edge by at most the cosine of its triangle's tilt, so the 2D
   // bound is tightened by it to keep the 3D edges under max_edge_m.
-  const detail::Refined2D r = detail::refine_region(flat, max_edge_m * min_cos * (1 - 1e-9));
+  const detail::Refined2D r =
+      detail::refine_region(flat, constrained_edges(tris, members), max_edge_m * min_cos * (1 - 1e-9));
 
   std::vector<int> holder(r.vertices.size(), -1);
   for (std::size_t f = 0; f < r.faces.size(); ++f)
@@ -200,20 +243,25 @@ public:
     m.add_property(h.region, "region_id");
     for (std::size_t r = 0; r < regions.size(); ++r) {
       const RegionPatches &rp = regions[r];
+      // A vertex is added when a kept face first uses it, so that dropped faces leave no
+      // loose vertices behind.
       std::vector<OMesh::VertexHandle> vh(rp.vertices.size());
-      for (std::size_t v = 0; v < rp.vertices.size(); ++v) {
-        const Vec3 &p = rp.vertices[v];
-        vh[v] = m.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
-      }
+      auto vertex = [&](int v) {
+        if (!vh[v].is_valid()) {
+          const Vec3 &p = rp.vertices[v];
+          vh[v] = m.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
+        }
+        return vh[v];
+      };
       for (const auto &f : rp.faces) {
         const Vec3 &p0 = rp.vertices[f[0]], &p1 = rp.vertices[f[1]], &p2 = rp.vertices[f[2]];
         const Vec3 cr = (p1 - p0).cross(p2 - p0);
         const double l2 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
         if (!(cr.norm() > 1e-12 * l2)) continue;  // a refinement sliver of no area
-        OMesh::FaceHandle fh = m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
+        OMesh::VertexHandle w[3] = {vertex(f[0]), vertex(f[1]), vertex(f[2])};
+        OMesh::FaceHandle fh = m.add_face(w[0], w[1], w[2]);
         if (!fh.is_valid()) {
           // Non-manifold input within a region: the face gets its own vertices.
-          OMesh::VertexHandle w[3];
           for (int k = 0; k < 3; ++k) {
             const Vec3 &p = rp.vertices[f[k]];
             w[k] = m.add_vertex(OMesh::Point(p.x(), p.y(), p.z()));
@@ -221,6 +269,7 @@ public:
           fh = m.add_face(w[0], w[1], w[2]);
         }
         Patch patch;
+        for (int k = 0; k < 3; ++k) patch.vertex[k] = w[k].idx();
         patch.v[0] = p0;
         patch.v[1] = p1;
         patch.v[2] = p2;
@@ -248,21 +297,19 @@ public:
 
 PatchMesh PatchMesh::from_triangles(const std::vector<InputTriangle> &tris, const std::vector<int> &regions) {
   std::map<int, RegionPatches> by_region;
+  std::map<int, std::unordered_map<PosKey, int, PosHash>> weld;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const int r = regions.empty() ? int(i) : regions[i];
     RegionPatches &rp = by_region[r];
+    auto &w = weld[r];
     rp.surface = tris[i].surface;
     rp.material = tris[i].material;
     std::array<int, 3> f;
     for (int k = 0; k < 3; ++k) {
-      int found = -1;
-      for (std::size_t v = 0; v < rp.vertices.size() && found < 0; ++v)
-        if (rp.vertices[v] == tris[i].p[k]) found = int(v);
-      if (found < 0) {
-        found = int(rp.vertices.size());
-        rp.vertices.push_back(tris[i].p[k]);
-      }
-      f[k] = found;
+      const Vec3 &p = tris[i].p[k];
+      auto [it, fresh] = w.emplace(PosKey{p.x(), p.y(), p.z()}, int(rp.vertices.size()));
+      if (fresh) rp.vertices.push_back(p);
+      f[k] = it->second;
     }
     rp.faces.push_back(f);
   }

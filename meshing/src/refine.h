@@ -15,8 +15,12 @@ struct Refined2D {
 };
 
 // Triangulates the union of `tris` (counter-clockwise 2D triangles that tile a region
-// without overlap) with every input edge as a constraint, and refines it until no edge is
-// longer than `max_edge`. Each output face lies inside exactly one input triangle.
-Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris, double max_edge);
+// without overlap) and refines it until no edge is longer than `max_edge`. Edge k of
+// triangle i (corner k to corner k+1) is a constraint where `constrained[i][k]` (every edge
+// if `constrained` is empty): the region's boundary and its creases must be, so that each
+// output face lies inside the union of input triangles that share one plane. `source` names
+// the input triangle that holds each face's centroid.
+Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris,
+                        const std::vector<std::array<bool, 3>> &constrained, double max_edge);
 
 }  // namespace lw::detail

@@ -86,13 +86,16 @@ private:
 
 }  // namespace
 
-Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris, double max_edge) {
+Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris,
+                        const std::vector<std::array<bool, 3>> &constrained, double max_edge) {
   CDT cdt;
-  for (const auto &t : tris) {
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const auto &t = tris[i];
     Point p[3] = {{t[0].x(), t[0].y()}, {t[1].x(), t[1].y()}, {t[2].x(), t[2].y()}};
     CDT::Vertex_handle v[3] = {cdt.insert(p[0]), cdt.insert(p[1]), cdt.insert(p[2])};
     for (int k = 0; k < 3; ++k)
-      if (v[k] != v[(k + 1) % 3]) cdt.insert_constraint(v[k], v[(k + 1) % 3]);
+      if ((constrained.empty() || constrained[i][k]) && v[k] != v[(k + 1) % 3])
+        cdt.insert_constraint(v[k], v[(k + 1) % 3]);
   }
   // Seeds inside every input triangle: the domain is exactly the union of the triangles,
   // so concave regions and holes are never meshed.

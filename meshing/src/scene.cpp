@@ -83,7 +83,8 @@ void check_reflectance(const Rgb &r, const std::string &file, const std::string 
       std::snprintf(buf, sizeof buf, "%s channel %d is %g; it must lie in [0, 1)", what, c, r[c]);
       throw InputError(file, where,
                        std::string(buf) + (r[c] >= 1 ? ": a surface that reflects all the light it "
-                                                       "receives makes the radiosity solve diverge"
+                                                       "receives keeps the radiosity solve from "
+                                                       "converging (the solve would not converge)"
                                                      : ": a reflectance cannot be negative"));
     }
   }
@@ -241,8 +242,8 @@ PointLight read_light(const JsonNode &n, int index) {
 }
 
 void read_solver(SolverSettings &s, const JsonNode &n) {
-  n.expect_keys({"method", "tolerance", "rays_per_pair", "seed", "memory_budget_gib",
-                 "max_iterations", "comment"});
+  n.expect_keys({"method", "tolerance", "progressive_tolerance", "rays_per_pair", "seed",
+                 "memory_budget_gib", "max_iterations", "comment"});
   if (n.has("method")) {
     s.method = n.at("method").string();
     if (s.method != "auto" && s.method != "gauss-seidel" && s.method != "jacobi" &&
@@ -251,6 +252,8 @@ void read_solver(SolverSettings &s, const JsonNode &n) {
                           "\" (auto, gauss-seidel, jacobi, progressive, direct)");
   }
   if (n.has("tolerance")) s.tolerance = n.at("tolerance").number_in(1e-12, 0.5);
+  if (n.has("progressive_tolerance"))
+    s.progressive_tolerance = n.at("progressive_tolerance").number_in(1e-9, 0.5);
   if (n.has("rays_per_pair")) s.rays_per_pair = int(n.at("rays_per_pair").integer(1, 1024));
   if (n.has("seed")) s.seed = std::uint64_t(n.at("seed").integer(0, (1LL << 62)));
   if (n.has("memory_budget_gib")) s.memory_budget_gib = n.at("memory_budget_gib").number_in(0, 1024);
@@ -274,12 +277,20 @@ void finish_scene(Scene &scene) {
       m.emission_lm_m2 = m.emission_color * (*m.emission_flux_lm / area[i]);
     }
   }
+  // A bare OBJ has no JSON path to name.
+  std::string ext = scene.source.extension().string();
+  for (auto &c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const bool json = ext != ".obj";
   if (scene.triangles.empty())
-    throw InputError(scene.source.string(), "/geometry", "the scene has no faces");
+    throw InputError(scene.source.string(), json ? "/geometry" : "",
+                     "the scene has no faces" +
+                         (scene.dropped_degenerate ? " (" + std::to_string(scene.dropped_degenerate) +
+                                                         " degenerate faces were dropped)"
+                                                   : std::string()));
   for (const auto &t : scene.triangles) {
     for (const auto &p : t.p)
       if (p.cwiseAbs().maxCoeff() > 1e7)
-        throw InputError(scene.source.string(), "/geometry",
+        throw InputError(scene.source.string(), json ? "/geometry" : "",
                          "a vertex lies more than 10,000 km from the origin: check the scale "
                          "(lengths are in metres)");
   }
@@ -290,17 +301,54 @@ void finish_scene(Scene &scene) {
 void validate_materials(Scene &scene, const LoadContext &ctx) {
   for (std::size_t i = 0; i < scene.materials.size(); ++i) {
     const Material &m = scene.materials[i];
-    const auto &[f, where] = ctx.material_origin[i];
-    check_reflectance(m.diffuse, f, where, "diffuse reflectance (Kd)");
-    check_reflectance(m.specular, f, where, "specular reflectance (Ks)");
-    check_reflectance(m.transmittance, f, where, "transmittance (1 - d, or Tr)");
+    const auto &[f, origin] = ctx.material_origin[i];
+    // An MTL value is named by its own line; anything else by the material's definition.
+    auto where = [&, &origin = origin](std::initializer_list<const char *> keys) {
+      if (i < ctx.material_key_where.size())
+        for (const char *k : keys) {
+          auto it = ctx.material_key_where[i].find(k);
+          if (it != ctx.material_key_where[i].end()) return it->second;
+        }
+      return origin;
+    };
+    check_reflectance(m.diffuse, f, where({"Kd"}), "diffuse reflectance (Kd)");
+    check_reflectance(m.specular, f, where({"Ks"}), "specular reflectance (Ks)");
+    check_reflectance(m.transmittance, f, where({"d", "Tr"}), "transmittance (1 - d, or Tr)");
     if ((m.emission_lm_m2 < 0).any() || !m.emission_lm_m2.isFinite().all())
-      throw InputError(f, where, "emission (Ke) must be finite and non-negative");
+      throw InputError(f, where({"Ke"}), "emission (Ke) must be finite and non-negative");
     const Rgb sum = m.diffuse + m.specular + m.transmittance;
     if (sum.maxCoeff() >= 1)
-      throw InputError(f, where, "diffuse + specular reflectance + transmittance reach " +
-                                     JsonNode::fmt(sum.maxCoeff()) +
-                                     " in one channel; the sum must stay below 1 to conserve energy");
+      throw InputError(f, origin, "diffuse + specular reflectance + transmittance reach " +
+                                      JsonNode::fmt(sum.maxCoeff()) +
+                                      " in one channel; the sum must stay below 1 to conserve energy "
+                                      "(the radiosity solve would not converge)");
+  }
+}
+
+// Parses a JSON document; a syntax error names its line and column.
+nlohmann::json parse_json(const std::string &text, const std::string &file) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error &e) {
+    // nlohmann's message reads "[json.exception.parse_error.101] parse error at line L,
+    // column C: what"; the place goes into where(), the rest into reason().
+    std::string msg = e.what();
+    const auto colon = msg.find(": ", msg.find("parse error"));
+    const std::string what = colon == std::string::npos ? msg : msg.substr(colon + 2);
+    throw InputError(file, line_col(text, e.byte > 0 ? e.byte - 1 : 0), "malformed JSON: " + what);
+  } catch (const nlohmann::json::exception &e) {
+    // A number too large for a double (1e999) is out_of_range.406, which carries no offset:
+    // find the literal it quotes.
+    std::string msg = e.what(), where;
+    const auto q0 = msg.find('\''), q1 = q0 == std::string::npos ? q0 : msg.find('\'', q0 + 1);
+    if (q1 != std::string::npos) {
+      const auto at = text.find(msg.substr(q0 + 1, q1 - q0 - 1));
+      if (at != std::string::npos) where = line_col(text, at);
+    }
+    const auto b = msg.find("] ");
+    throw InputError(file, where,
+                     "malformed JSON: " + (b == std::string::npos ? msg : msg.substr(b + 2)) +
+                         " (numbers must be finite doubles)");
   }
 }
 
@@ -319,6 +367,7 @@ Scene load_scene(const fs::path &path) {
     req.path = path;
     req.scene_file = file;
     LoadContext ctx;
+    ctx.scene_file = file;
     load_geometry(req, scene, ctx);
     validate_materials(scene, ctx);
     finish_scene(scene);
@@ -326,15 +375,7 @@ Scene load_scene(const fs::path &path) {
   }
 
   const std::string text = read_text(path);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error &e) {
-    std::string msg = e.what();
-    auto pos = msg.find("parse error");
-    throw InputError(file, line_col(text, e.byte > 0 ? e.byte - 1 : 0),
-                     "malformed JSON: " + (pos == std::string::npos ? msg : msg.substr(pos)));
-  }
+  const nlohmann::json doc = parse_json(text, file);
   const JsonNode root(doc, file, "");
   if (!root.is_object()) root.fail("a scene file must hold a JSON object");
   root.expect_keys({"name", "geometry", "materials", "lights", "grids", "views", "meshing", "solver",
@@ -344,6 +385,7 @@ Scene load_scene(const fs::path &path) {
   // Scene materials: overrides (by name) of MTL materials, or new ones.
   std::map<std::string, JsonNode> overrides;
   LoadContext ctx;
+  ctx.scene_file = file;
   if (root.has("materials")) {
     const JsonNode mats = root.at("materials");
     if (!mats.is_object()) mats.fail("expected an object of materials keyed by name");
@@ -361,6 +403,9 @@ Scene load_scene(const fs::path &path) {
     GeometryRequest req;
     const fs::path rel = g.at("file").string();
     req.path = rel.is_absolute() ? rel : path.parent_path() / rel;
+    std::error_code ec;
+    if (!fs::is_regular_file(req.path, ec))
+      g.at("file").fail("cannot open geometry file \"" + req.path.string() + "\" (missing or not a file)");
     req.where = g.path();
     req.scene_file = file;
     req.transform = read_transform(g);
@@ -376,6 +421,7 @@ Scene load_scene(const fs::path &path) {
       m.name = name;
       scene.materials.push_back(m);
       ctx.material_origin.push_back({file, node.path()});
+      ctx.material_key_where.emplace_back();
       id = int(scene.materials.size()) - 1;
     }
     apply_material_fields(scene.materials[id], node);

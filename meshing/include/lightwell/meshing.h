@@ -28,6 +28,7 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<PatchMeshTraits>;
 // that the hot loops of form factors and rendering read contiguous memory.
 struct Patch {
   Vec3 v[3];        // corners (m), counter-clockwise about `normal`
+  int vertex[3] = {-1, -1, -1};  // the OpenMesh vertex index of each corner, in v's order
   Vec3 normal;      // unit normal, the side that emits and receives
   Vec3 centroid_m;
   double area_m2 = 0;
@@ -97,6 +98,10 @@ struct VtkArray {
 void write_patches_vtp(const std::string &path, const Scene &scene, const PatchMesh &mesh,
                        const std::vector<VtkArray> &cell_arrays = {},
                        const std::vector<VtkArray> &point_arrays = {});
+
+// Writes points (with normals) as .vtp vertices with per-point arrays, atomically.
+void write_points_vtp(const std::string &path, const std::vector<Vec3> &points_m,
+                      const std::vector<Vec3> &normals, const std::vector<VtkArray> &point_arrays);
 
 // Writes `text` to `path` atomically: a temporary file beside it, then a rename.
 void write_file_atomic(const std::string &path, const std::string &text);

@@ -75,7 +75,8 @@ struct PointLight {
   double intensity_cd = 0;
   Rgb color{1, 1, 1};      // chromaticity, normalised to Y = 1
   LightDistribution distribution = LightDistribution::Isotropic;
-  Vec3 axis{0, 0, -1};     // reference direction for non-isotropic distributions
+  Vec3 axis{0, -1, 0};     // reference direction for non-isotropic distributions (unit);
+                           // default straight down, scenes being y-up (View::up)
 
   double flux_lm() const;  // total luminous flux (lm)
   double intensity_towards_cd(const Vec3 &dir_unit) const;  // I in direction dir (cd)
@@ -108,7 +109,8 @@ struct MeshingSettings {
 
 struct SolverSettings {
   std::string method = "auto";       // auto | gauss-seidel | jacobi | progressive | direct
-  double tolerance = 1e-4;           // relative residual (gathering) / unshot fraction (progressive)
+  double tolerance = 1e-5;           // relative residual of the gathering methods
+  double progressive_tolerance = 1e-3;  // progressive: stop when unshot flux < this × emitted
   int rays_per_pair = 16;            // visibility rays per patch pair, 4..32
   std::uint64_t seed = 1;
   double memory_budget_gib = 2.0;    // dense matrix budget

@@ -1,0 +1,758 @@
+// lightwell batch SCENES... -o OUTROOT: many scenes in one command. Each scene is solved
+// by a child process (this executable's own `solve`), so that a crash, an abort or a
+// memory blow-up ends that scene only. A scene is solved into OUTROOT/<name>.tmp-XXXXXX
+// and renamed to OUTROOT/<name> once complete; a re-run skips scenes whose inputs hash is
+// unchanged. docs/batch.md describes the command, the manifest and the outputs.
+#include "batch.h"
+#include "commands.h"
+
+#include "lightwell/meshing.h"
+#include "lightwell/progress.h"
+#include "lightwell/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <thread>
+
+namespace lw::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using namespace batch;
+
+// Signals reach the main loop through a self-pipe; SIGTERM, SIGINT and SIGHUP also ask it
+// to stop (a second one: at once).
+volatile sig_atomic_t g_stop_signal = 0;
+volatile sig_atomic_t g_stop_count = 0;
+int g_wake[2] = {-1, -1};
+
+extern "C" void on_signal(int sig) {
+  const int saved = errno;
+  if (sig != SIGCHLD) {
+    g_stop_signal = sig;
+    g_stop_count = g_stop_count + 1;
+  }
+  const char c = 0;
+  if (write(g_wake[1], &c, 1) < 0) {
+    // The pipe is full: the loop is awake anyway.
+  }
+  errno = saved;
+}
+
+const char *signal_name(int sig) {
+  switch (sig) {
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGHUP: return "SIGHUP";
+    case SIGKILL: return "SIGKILL";
+    case SIGSEGV: return "SIGSEGV";
+    case SIGABRT: return "SIGABRT";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGXCPU: return "SIGXCPU";
+  }
+  return "a signal";
+}
+
+struct BatchOptions {
+  std::vector<std::string> inputs;
+  std::string outroot;
+  int jobs = 1;
+  int threads_per_job = 0;  // 0: the cores shared out among the jobs
+  bool force = false, quiet = false, render = false;
+  double memory_limit_gib = 0;  // per job, address space (RLIMIT_AS); 0: none
+  double timeout_s = 0;         // per job; 0: none
+};
+
+// A child solving one scene.
+struct Running {
+  std::size_t job = 0;
+  pid_t pid = -1;
+  fs::path tmp;
+  int log_fd = -1;
+  int pty = -1;             // the child's stderr, when its progress is shown
+  std::string line, stage;  // the pty's current line, and its last progress text
+  Clock::time_point start;
+  Clock::time_point term_sent;
+  bool term = false, killed = false, timed_out = false, interrupted = false;
+  Resolved resolved;
+  std::vector<std::string> argv;
+};
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the lightwell executable (/proc/self/exe): " + ec.message());
+  return p.string();
+}
+
+std::string random_suffix() {
+  static std::mt19937_64 rng(std::random_device{}() ^ std::uint64_t(::getpid()) << 32);
+  static const char *digits = "0123456789abcdefghijklmnopqrstuvwxyz";
+  std::string s;
+  for (int i = 0; i < 6; ++i) s += digits[rng() % 36];
+  return s;
+}
+
+std::string read_file(const fs::path &p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Removes ANSI escape sequences (the progress line's "\033[K") and collapses blanks.
+std::string clean_progress(const std::string &s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\033') {
+      if (i + 1 < s.size() && s[i + 1] == '[') {
+        i += 2;
+        while (i < s.size() && !std::isalpha(static_cast<unsigned char>(s[i]))) ++i;
+      }
+      continue;
+    }
+    const bool blank = std::isspace(static_cast<unsigned char>(s[i]));
+    if (blank && (out.empty() || out.back() == ' ')) continue;
+    out += blank ? ' ' : s[i];
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+std::string format_seconds(double s) {
+  char buf[32];
+  if (s < 90) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 5400) std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+  else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  return buf;
+}
+
+class BatchRun {
+public:
+  explicit BatchRun(const BatchOptions &o) : o_(o) {}
+  int run();
+
+private:
+  void start_next();
+  void launch(std::size_t i, Resolved res);
+  void finish(Running &r, int wait_status);
+  void record(std::size_t i, const std::string &line);
+  void read_pty(Running &r);
+  void stop_children();
+  void draw_progress(bool force);
+  void clear_progress();
+  void write_summary_now(bool complete);
+  std::string failure_message(const Running &r, int wait_status) const;
+  int threads_per_job() const;
+
+  const BatchOptions &o_;
+  fs::path outroot_;
+  std::string exe_;
+  std::vector<Job> jobs_;
+  std::vector<SceneOutcome> outcomes_;
+  std::vector<std::unique_ptr<Running>> running_;
+  std::size_t next_ = 0;
+  bool show_progress_ = false, progress_drawn_ = false, render_warned_ = false;
+  Clock::time_point started_, last_draw_;
+  std::vector<double> solve_seconds_;  // wall time of the scenes solved in this run
+  std::string started_utc_;
+};
+
+int BatchRun::threads_per_job() const {
+  if (o_.threads_per_job > 0) return o_.threads_per_job;
+  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  return std::max(1, cores / std::max(1, o_.jobs));
+}
+
+void BatchRun::clear_progress() {
+  if (progress_drawn_) {
+    std::fputs("\r\033[K", stderr);
+    std::fflush(stderr);
+    progress_drawn_ = false;
+  }
+}
+
+void BatchRun::draw_progress(bool force) {
+  if (!show_progress_) return;
+  const auto now = Clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(250)) return;
+  last_draw_ = now;
+  std::size_t done = 0, failed = 0;
+  for (const auto &s : outcomes_) {
+    done += s.status != "pending";
+    failed += s.status == "failed";
+  }
+  std::string text = "batch " + std::to_string(done) + "/" + std::to_string(outcomes_.size());
+  if (failed) text += " (" + std::to_string(failed) + " failed)";
+  for (const auto &r : running_)
+    text += " | " + jobs_[r->job].name + ": " + (r->stage.empty() ? std::string("starting") : r->stage);
+  // ETA: the mean solve time so far, spread over the parallel jobs.
+  std::string eta = "ETA --";
+  if (!solve_seconds_.empty()) {
+    double mean = 0;
+    for (double s : solve_seconds_) mean += s;
+    mean /= double(solve_seconds_.size());
+    const std::size_t pending = outcomes_.size() - done - running_.size();
+    double work = double(pending) * mean;
+    for (const auto &r : running_)
+      work += std::max(0.0, mean - std::chrono::duration<double>(now - r->start).count());
+    const double lanes = double(std::max<std::size_t>(1, std::min<std::size_t>(o_.jobs, pending + running_.size())));
+    eta = "ETA " + format_seconds(work / lanes);
+  }
+  std::size_t width = 100;
+  winsize ws{};
+  if (ioctl(fileno(stderr), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 20) width = ws.ws_col - 1;
+  const std::string tail = "  " + eta;
+  if (text.size() + tail.size() > width) text = text.substr(0, width > tail.size() + 3 ? width - tail.size() - 3 : 0) + "...";
+  std::fprintf(stderr, "\r\033[K%s%s", text.c_str(), tail.c_str());
+  std::fflush(stderr);
+  progress_drawn_ = true;
+}
+
+// One line per finished scene on standard output, for logs and terminals alike.
+void BatchRun::record(std::size_t i, const std::string &line) {
+  clear_progress();
+  static const char *pad = "          ";
+  const std::string &st = outcomes_[i].status;
+  std::printf("%s%s%s: %s\n", st.c_str(), pad + std::min<std::size_t>(10, st.size()), jobs_[i].name.c_str(),
+              line.c_str());
+  std::fflush(stdout);
+  write_summary_now(false);
+  draw_progress(true);
+}
+
+void BatchRun::write_summary_now(bool complete) {
+  json meta = {{"format", "lightwell batch summary 1"},
+               {"outroot", outroot_.string()},
+               {"started", started_utc_},
+               {"complete", complete},
+               {"jobs", o_.jobs},
+               {"threads_per_job", threads_per_job()}};
+  if (complete) {
+    meta["finished"] = utc_now();
+    meta["seconds"] = std::chrono::duration<double>(Clock::now() - started_).count();
+  }
+  if (g_stop_signal) meta["interrupted_by"] = signal_name(g_stop_signal);
+  write_summary(outroot_, outcomes_, meta);
+}
+
+bool up_to_date(const fs::path &final_dir, const std::string &hash, json *report) {
+  std::error_code ec;
+  if (!fs::is_regular_file(final_dir / "report.json", ec) || !fs::is_regular_file(final_dir / "inputs.json", ec))
+    return false;
+  try {
+    const json inputs = read_json_file(final_dir / "inputs.json");
+    if (inputs.value("inputs_hash", "") != hash) return false;
+    *report = read_json_file(final_dir / "report.json");
+    SceneOutcome probe;
+    read_report(*report, probe);  // a report that cannot be read is no result
+    return true;
+  } catch (const std::exception &) {
+    return false;
+  }
+}
+
+void BatchRun::start_next() {
+  const std::size_t i = next_++;
+  const Job &job = jobs_[i];
+  SceneOutcome &out = outcomes_[i];
+  Resolved res;
+  try {
+    res = resolve(job);
+  } catch (const std::exception &e) {
+    out.status = "failed";
+    out.error = e.what();
+    record(i, out.error);
+    return;
+  }
+  out.inputs_hash = res.inputs_hash;
+  json report;
+  if (!o_.force && up_to_date(outroot_ / job.name, res.inputs_hash, &report)) {
+    read_report(report, out);
+    out.status = "skipped";
+    record(i, "up to date (inputs unchanged since its last result)");
+    return;
+  }
+  try {
+    launch(i, std::move(res));
+  } catch (const std::exception &e) {
+    out.status = "failed";
+    out.error = std::string("cannot start the solve: ") + e.what();
+    record(i, out.error);
+  }
+}
+
+void BatchRun::launch(std::size_t i, Resolved res) {
+  const Job &job = jobs_[i];
+  auto r = std::make_unique<Running>();
+  r->job = i;
+  std::error_code ec;
+  do {
+    r->tmp = outroot_ / (job.name + ".tmp-" + random_suffix());
+  } while (fs::exists(r->tmp, ec));
+  fs::create_directory(r->tmp);
+  const fs::path resolved_file = r->tmp / "scene.resolved.json";
+  write_file_atomic(resolved_file.string(), res.scene.dump(1) + "\n");
+  r->resolved = std::move(res);
+
+  r->log_fd = ::open((r->tmp / "solve.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (r->log_fd < 0) throw std::runtime_error("cannot create " + (r->tmp / "solve.log").string());
+  int slave = -1;
+  if (show_progress_) {
+    // The child's stderr is a pseudo-terminal, so that it draws its progress (stage,
+    // percentage, ETA), which this loop reads and shows beside the batch's own.
+    r->pty = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+    char name[128];
+    if (r->pty >= 0 && grantpt(r->pty) == 0 && unlockpt(r->pty) == 0 && ptsname_r(r->pty, name, sizeof name) == 0)
+      slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
+    if (slave >= 0) {
+      termios t{};
+      if (tcgetattr(slave, &t) == 0) {
+        cfmakeraw(&t);  // no "\n" to "\r\n", so that lines arrive as written
+        tcsetattr(slave, TCSANOW, &t);
+      }
+      fcntl(r->pty, F_SETFL, fcntl(r->pty, F_GETFL) | O_NONBLOCK);
+    } else if (r->pty >= 0) {
+      ::close(r->pty);
+      r->pty = -1;
+    }
+  }
+
+  r->argv = {exe_, "--threads", std::to_string(threads_per_job())};
+  if (r->pty < 0) r->argv.push_back("--quiet");
+  r->argv.insert(r->argv.end(), {"solve", resolved_file.string(), "-o", r->tmp.string()});
+  std::vector<char *> argv;
+  for (auto &a : r->argv) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const pid_t parent = ::getpid();
+  const rlim_t mem = o_.memory_limit_gib > 0 ? rlim_t(o_.memory_limit_gib * 1073741824.0) : RLIM_INFINITY;
+
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    if (slave >= 0) ::close(slave);
+    if (devnull >= 0) ::close(devnull);
+    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // The child: its own process group (a terminal's ^C goes to the batch, which decides),
+    // killed if the batch dies, signals back to their defaults.
+    ::setpgid(0, 0);
+#ifdef __linux__
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) _exit(127);
+#endif
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE}) sigaction(s, &dfl, nullptr);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    ::dup2(r->log_fd, 1);
+    ::dup2(slave >= 0 ? slave : r->log_fd, 2);
+    if (mem != RLIM_INFINITY) {
+      rlimit rl{mem, mem};
+      ::setrlimit(RLIMIT_AS, &rl);
+    }
+    ::execv(argv[0], argv.data());
+    const char msg[] = "lightwell: error: cannot run the lightwell executable for the solve\n";
+    if (::write(2, msg, sizeof msg - 1) < 0) _exit(127);
+    _exit(127);
+  }
+  ::setpgid(pid, pid);  // also here, so that a signal right after fork finds the group
+  if (slave >= 0) ::close(slave);
+  if (devnull >= 0) ::close(devnull);
+  r->pid = pid;
+  r->start = Clock::now();
+  running_.push_back(std::move(r));
+  draw_progress(true);
+}
+
+void BatchRun::read_pty(Running &r) {
+  if (r.pty < 0) return;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(r.pty, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0 || errno != EAGAIN) {  // EIO: the child has closed its end
+        if (!r.line.empty() && r.log_fd >= 0) {
+          const std::string l = clean_progress(r.line) + "\n";
+          if (::write(r.log_fd, l.data(), l.size()) < 0) {
+          }
+        }
+        r.line.clear();
+        ::close(r.pty);
+        r.pty = -1;
+      }
+      return;
+    }
+    // Progress redraws start with '\r'; finished lines (final progress lines, warnings and
+    // errors) end with '\n' and go to the log.
+    for (ssize_t k = 0; k < n; ++k) {
+      const char c = buf[k];
+      if (c == '\r' || c == '\n') {
+        const std::string l = clean_progress(r.line);
+        if (!l.empty()) r.stage = l;
+        if (c == '\n' && r.log_fd >= 0) {
+          const std::string w = l + "\n";
+          if (::write(r.log_fd, w.data(), w.size()) < 0) {
+          }
+        }
+        r.line.clear();
+      } else {
+        r.line += c;
+      }
+    }
+    if (!r.line.empty()) {
+      const std::string l = clean_progress(r.line);
+      if (!l.empty()) r.stage = l;
+    }
+  }
+}
+
+std::string BatchRun::failure_message(const Running &r, int st) const {
+  const Job &job = jobs_[r.job];
+  if (r.interrupted)
+    return std::string("interrupted by ") + signal_name(g_stop_signal) + " before it finished (solved again next time)";
+  if (r.timed_out) return "timed out after " + format_seconds(o_.timeout_s) + " (--timeout)";
+  const std::string log = read_file(r.tmp / "solve.log");
+  std::string error, last;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (!clean_progress(line).empty()) last = clean_progress(line);
+    static const std::string tag = "lightwell: error: ";
+    if (line.compare(0, tag.size(), tag) == 0) error = line.substr(tag.size());
+  }
+  std::string msg;
+  if (WIFSIGNALED(st)) {
+    const int sig = WTERMSIG(st);
+    msg = "the solve was killed by signal " + std::to_string(sig) + " (" + signal_name(sig) +
+          (sig == SIGKILL   ? ": out of memory, or killed from outside"
+           : sig == SIGSEGV ? ": a crash"
+           : sig == SIGABRT ? ": an abort"
+                            : "") +
+          ")";
+    if (!error.empty()) msg += ": " + error;
+  } else if (!error.empty()) {
+    msg = error;
+  } else {
+    msg = "the solve exited with status " + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) +
+          (last.empty() ? std::string() : ": " + last);
+  }
+  // Messages about the resolved scene name the scene the user wrote.
+  const std::string resolved = (r.tmp / "scene.resolved.json").string();
+  const std::string named = job.scene.string() + (job.overrides.empty() ? "" : " (with its overrides)");
+  for (std::size_t at; (at = msg.find(resolved)) != std::string::npos;) msg.replace(at, resolved.size(), named);
+  if (o_.memory_limit_gib > 0 &&
+      (msg.find("bad_alloc") != std::string::npos || (WIFSIGNALED(st) && WTERMSIG(st) != SIGTERM)))
+  {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " (the job's memory limit is %g GiB, --memory-limit)", o_.memory_limit_gib);
+    msg += buf;
+  }
+  return msg;
+}
+
+// The render pass hook. `lightwell render` (viewer/include/lightwell/render.h) is not in
+// this build yet; when it lands, render each of `views` from r.tmp/solution.lwb into
+// r.tmp/images/<view>.png here, before the result is committed, and list the images.
+json render_views(const Resolved &res, const fs::path &dir) {
+  json j = {{"views", res.render_views}, {"images", json::array()}};
+  j["note"] = "not rendered: this build of lightwell has no render pass yet (docs/batch.md, Rendering)";
+  return j;
+}
+
+// Puts a finished result in place of OUTROOT/<name>, atomically: an exchange of the two
+// folders where the file system can, else two renames.
+void commit_result(const fs::path &tmp, const fs::path &final_dir) {
+  std::error_code ec;
+  if (!fs::exists(final_dir, ec)) {
+    fs::rename(tmp, final_dir);
+    return;
+  }
+#ifdef RENAME_EXCHANGE
+  if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, final_dir.c_str(), RENAME_EXCHANGE) == 0) {
+    fs::remove_all(tmp, ec);  // now the previous result
+    return;
+  }
+#endif
+  const fs::path old = final_dir.string() + ".tmp-old" + random_suffix();
+  fs::rename(final_dir, old);
+  fs::rename(tmp, final_dir);
+  fs::remove_all(old, ec);
+}
+
+void BatchRun::finish(Running &r, int st) {
+  read_pty(r);
+  if (r.pty >= 0) ::close(r.pty);
+  r.pty = -1;
+  if (r.log_fd >= 0) ::close(r.log_fd);
+  r.log_fd = -1;
+  const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+  const Job &job = jobs_[r.job];
+  SceneOutcome &out = outcomes_[r.job];
+  const fs::path final_dir = outroot_ / job.name;
+  std::error_code ec;
+
+  // A solve that exited 0 is complete, even if a stop request crossed its exit.
+  if (!r.timed_out && WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+    try {
+      json report = read_json_file(r.tmp / "report.json");
+      read_report(report, out);
+      // The report names the scene it solved: the resolved scene, at its final place.
+      report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
+      write_file_atomic((r.tmp / "report.json").string(), report.dump(2) + "\n");
+
+      int solve_count = 1;
+      try {
+        if (fs::exists(final_dir / "inputs.json", ec))
+          solve_count = read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
+      } catch (const std::exception &) {
+      }
+      json files = json::array();
+      for (const auto &f : r.resolved.files)
+        files.push_back({{"path", f.path.string()}, {"relative", f.relative}, {"sha256", f.sha256}, {"bytes", f.bytes}});
+      json inputs = {{"name", job.name},
+                     {"scene", job.scene.string()},
+                     {"scene_name", r.resolved.scene_name},
+                     {"scene_sha256", r.resolved.scene_sha256},
+                     {"origin", job.origin},
+                     {"overrides", job.overrides},
+                     {"files", files},
+                     {"inputs_hash", r.resolved.inputs_hash},
+                     {"solve_count", solve_count},
+                     {"solved_at", utc_now()},
+                     {"wall_seconds", seconds},
+                     {"threads", threads_per_job()},
+                     {"command", r.argv}};
+      if (!r.resolved.render_views.empty() || job.render) {
+        inputs["render"] = render_views(r.resolved, r.tmp);
+        if (!render_warned_) {
+          clear_progress();
+          std::fprintf(stderr, "lightwell: warning: rendering was asked for, but this build has no render pass\n");
+          render_warned_ = true;
+        }
+      }
+      write_file_atomic((r.tmp / "inputs.json").string(), inputs.dump(2) + "\n");
+      commit_result(r.tmp, final_dir);
+      fs::remove(outroot_ / (job.name + ".failed.log"), ec);
+      out.status = "ok";
+      out.error.clear();
+      solve_seconds_.push_back(seconds);
+      char line[256];
+      std::snprintf(line, sizeof line, "%zu patches, %s %lld %s, %.1f s", out.patches, out.method.c_str(),
+                    out.iterations, out.method == "progressive" ? "shots" : "sweeps", out.time_s);
+      record(r.job, line);
+      return;
+    } catch (const std::exception &e) {
+      out = SceneOutcome{out.name, out.scene};
+      out.inputs_hash = r.resolved.inputs_hash;
+      out.status = "failed";
+      out.error = std::string("the solve finished, but its result could not be completed: ") + e.what();
+    }
+  } else {
+    out.status = "failed";
+    out.error = failure_message(r, st);
+  }
+  if (!r.interrupted) solve_seconds_.push_back(seconds);
+  // Keep the log of a failure beside the results; the half-done folder goes.
+  if (!r.interrupted) fs::rename(r.tmp / "solve.log", outroot_ / (job.name + ".failed.log"), ec);
+  fs::remove_all(r.tmp, ec);
+  record(r.job, out.error);
+}
+
+void BatchRun::stop_children() {
+  const auto now = Clock::now();
+  for (auto &r : running_) {
+    r->interrupted = r->interrupted || (g_stop_signal != 0 && !r->timed_out);
+    if (!r->term) {
+      ::kill(-r->pid, SIGTERM);
+      r->term = true;
+      r->term_sent = now;
+    } else if (!r->killed && (g_stop_count >= 2 || now - r->term_sent > std::chrono::seconds(5))) {
+      ::kill(-r->pid, SIGKILL);
+      r->killed = true;
+    }
+  }
+}
+
+int BatchRun::run() {
+  started_ = Clock::now();
+  started_utc_ = utc_now();
+  jobs_ = expand_inputs(o_.inputs, o_.render);
+  outroot_ = fs::absolute(o_.outroot).lexically_normal();
+  fs::create_directories(outroot_);
+
+  // One batch at a time per OUTROOT.
+  const int lock = ::open((outroot_ / ".batch.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock < 0) throw std::runtime_error("cannot create " + (outroot_ / ".batch.lock").string());
+  if (::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock);
+    throw std::runtime_error("another lightwell batch is writing to " + outroot_.string());
+  }
+  // What a killed batch left unfinished: half-solved folders and half-written summaries.
+  for (const auto &e : fs::directory_iterator(outroot_)) {
+    const std::string n = e.path().filename().string();
+    std::error_code ec;
+    if (n.find(".tmp-") != std::string::npos ||
+        ((n.rfind("summary.csv.tmp", 0) == 0 || n.rfind("summary.json.tmp", 0) == 0) && e.is_regular_file()))
+      fs::remove_all(e.path(), ec);
+  }
+  exe_ = self_executable();
+  outcomes_.resize(jobs_.size());
+  for (std::size_t i = 0; i < jobs_.size(); ++i) {
+    outcomes_[i].name = jobs_[i].name;
+    outcomes_[i].scene = jobs_[i].scene.string();
+  }
+  show_progress_ = !o_.quiet && Progress::enabled();
+
+  if (::pipe2(g_wake, O_CLOEXEC | O_NONBLOCK) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
+  struct sigaction sa {}, old[4];
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: poll() returns at once
+  const int sigs[4] = {SIGTERM, SIGINT, SIGHUP, SIGCHLD};
+  for (int k = 0; k < 4; ++k) sigaction(sigs[k], &sa, &old[k]);
+  g_stop_signal = 0;
+  g_stop_count = 0;
+  write_summary_now(false);
+
+  while (true) {
+    while (!g_stop_signal && running_.size() < std::size_t(o_.jobs) && next_ < jobs_.size()) start_next();
+    if (running_.empty() && (g_stop_signal || next_ >= jobs_.size())) break;
+
+    std::vector<pollfd> fds{{g_wake[0], POLLIN, 0}};
+    for (const auto &r : running_)
+      if (r->pty >= 0) fds.push_back({r->pty, POLLIN, 0});
+    ::poll(fds.data(), fds.size(), 250);
+    char drain[64];
+    while (::read(g_wake[0], drain, sizeof drain) > 0) {
+    }
+    for (auto &r : running_) read_pty(*r);
+    if (g_stop_signal) stop_children();
+
+    // Per-job timeouts: SIGTERM, then SIGKILL after 5 s.
+    const auto now = Clock::now();
+    for (auto &r : running_) {
+      if (o_.timeout_s > 0 && !r->term && now - r->start > std::chrono::duration<double>(o_.timeout_s)) {
+        r->timed_out = true;
+        ::kill(-r->pid, SIGTERM);
+        r->term = true;
+        r->term_sent = now;
+      } else if (r->timed_out && !r->killed && now - r->term_sent > std::chrono::seconds(5)) {
+        ::kill(-r->pid, SIGKILL);
+        r->killed = true;
+      }
+    }
+
+    for (;;) {
+      int st = 0;
+      const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+      if (pid <= 0) break;
+      auto it = std::find_if(running_.begin(), running_.end(), [&](const auto &r) { return r->pid == pid; });
+      if (it == running_.end()) continue;
+      std::unique_ptr<Running> r = std::move(*it);
+      running_.erase(it);
+      finish(*r, st);
+    }
+    draw_progress(false);
+  }
+
+  for (std::size_t i = next_; i < jobs_.size(); ++i) {
+    outcomes_[i].status = "failed";
+    outcomes_[i].error = std::string("not started: the batch was interrupted by ") + signal_name(g_stop_signal);
+  }
+  clear_progress();
+  write_summary_now(true);
+  for (int k = 0; k < 4; ++k) sigaction(sigs[k], &old[k], nullptr);
+  ::close(g_wake[0]);
+  ::close(g_wake[1]);
+  ::close(lock);
+
+  std::size_t ok = 0, skipped = 0, failed = 0;
+  for (const auto &s : outcomes_) {
+    ok += s.status == "ok";
+    skipped += s.status == "skipped";
+    failed += s.status == "failed";
+  }
+  std::printf("batch     %zu scenes: %zu solved, %zu up to date, %zu failed, in %.1f s\n", outcomes_.size(), ok,
+              skipped, failed, std::chrono::duration<double>(Clock::now() - started_).count());
+  std::printf("wrote     %s/{summary.csv, summary.json}\n", outroot_.string().c_str());
+  std::fflush(stdout);
+  if (g_stop_signal) {
+    std::fprintf(stderr, "lightwell: batch interrupted by %s; run it again to finish the rest\n",
+                 signal_name(g_stop_signal));
+    return 128 + g_stop_signal;
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace
+
+Action add_batch_command(CLI::App &app) {
+  auto o = std::make_shared<BatchOptions>();
+  CLI::App *cmd = app.add_subcommand(
+      "batch", "Solve many scenes (files, folders, manifests with overrides) into OUTROOT/<name>/, with a summary");
+  cmd->add_option("scenes", o->inputs,
+                  "Scene files (.json, .obj), folders (their manifest.json, else their *.json scenes and "
+                  "subfolders' scene.json) and manifests (docs/batch.md)")
+      ->required();
+  cmd->add_option("-o,--output", o->outroot, "Output root: one folder per scene, and summary.csv/.json")->required();
+  cmd->add_option("-j,--jobs", o->jobs, "Scenes solved at once, each in its own process")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--threads-per-job", o->threads_per_job, "Worker threads of each job (default: the cores / jobs)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--force", o->force, "Solve every scene again, even those whose inputs are unchanged");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress line (one line per finished scene still goes to stdout)");
+  cmd->add_flag("--render", o->render, "Render every view of every scene (where the manifest does not say)");
+  cmd->add_option("--memory-limit", o->memory_limit_gib, "Address-space limit of each job in GiB (RLIMIT_AS)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--timeout", o->timeout_s, "Seconds a job may run before it is stopped and failed")
+      ->check(CLI::PositiveNumber);
+  return [o] {
+    BatchRun run(*o);
+    return run.run();
+  };
+}
+
+}  // namespace lw::app

@@ -1,0 +1,252 @@
+// lightwell solve SCENE -o OUTDIR: the main job. Meshes, computes form factors, solves the
+// radiosity system, and writes the solution, grids, baked file and report.
+#include "commands.h"
+#include "solve_job.h"
+
+#include "lightwell/progress.h"
+#include "lightwell/radiosity.h"
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+namespace lw::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double peak_memory_mib() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void apply_scene_solver_settings(const Scene &scene, SolveSettings &st) {
+  st.method = parse_method(scene.solver.method);
+  st.tolerance = scene.solver.tolerance;
+  st.progressive_tolerance = scene.solver.progressive_tolerance;
+  st.max_iterations = scene.solver.max_iterations;
+  st.memory_budget_gib = scene.solver.memory_budget_gib;
+  st.form_factors.rays_per_pair = scene.solver.rays_per_pair;
+  st.form_factors.seed = scene.solver.seed;
+}
+
+namespace {
+
+std::string grid_csv(const GridResult &g) {
+  std::ostringstream out;
+  out.precision(9);
+  out << "x,y,z,nx,ny,nz,E_lx,E_direct_lx,E_indirect_lx\n";
+  for (const auto &p : g.points)
+    out << p.position_m.x() << ',' << p.position_m.y() << ',' << p.position_m.z() << ',' << p.normal.x() << ','
+        << p.normal.y() << ',' << p.normal.z() << ',' << p.total_lx() << ',' << p.direct_lx << ','
+        << p.indirect_lx << '\n';
+  return out.str();
+}
+
+void write_grid_vtp(const std::string &path, const GridResult &g) {
+  std::vector<Vec3> pts, nrm;
+  VtkArray e{"E_lx", 1, {}}, ed{"E_direct_lx", 1, {}}, ei{"E_indirect_lx", 1, {}};
+  for (const auto &p : g.points) {
+    pts.push_back(p.position_m);
+    nrm.push_back(p.normal);
+    e.values.push_back(p.total_lx());
+    ed.values.push_back(p.direct_lx);
+    ei.values.push_back(p.indirect_lx);
+  }
+  write_points_vtp(path, pts, nrm, {e, ed, ei});
+}
+
+VtkArray rgb_array(const std::string &name, const std::vector<Rgb> &v, double scale = 1) {
+  VtkArray a{name, 3, {}};
+  a.values.reserve(v.size() * 3);
+  for (const auto &c : v) a.values.insert(a.values.end(), {c[0] * scale, c[1] * scale, c[2] * scale});
+  return a;
+}
+
+VtkArray y_array(const std::string &name, const std::vector<Rgb> &v, double scale = 1) {
+  VtkArray a{name, 1, {}};
+  for (const auto &c : v) a.values.push_back(luminance_y(c) * scale);
+  return a;
+}
+
+}  // namespace
+
+SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const std::string &outdir) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  SolveJobResult res;
+  fs::create_directories(fs::path(outdir) / "grids");
+
+  auto t = Clock::now();
+  MeshingStats ms;
+  PatchMesh mesh;
+  {
+    Progress p("meshing", 1);
+    mesh = mesh_scene(scene, &ms);
+    p.add();
+  }
+  const double t_mesh = std::chrono::duration<double>(Clock::now() - t).count();
+  t = Clock::now();
+  RayEngine rays(mesh);
+  const double t_bvh = std::chrono::duration<double>(Clock::now() - t).count();
+
+  RadiositySolution sol = solve_radiosity(scene, mesh, rays, st);
+  sol.stages.insert(sol.stages.begin(), {{"meshing", t_mesh}, {"ray engine build", t_bvh}});
+
+  t = Clock::now();
+  FormFactors ff(mesh, rays, st.form_factors);
+  for (const auto &g : scene.grids) res.grids.push_back(grid_illuminance(scene, g, mesh, rays, ff, sol));
+  sol.stages.push_back({"grids", std::chrono::duration<double>(Clock::now() - t).count()});
+
+  t = Clock::now();
+  const std::vector<VtkArray> cells = {
+      rgb_array("radiosity_lm_m2", sol.radiosity),
+      y_array("luminance_cd_m2", sol.radiosity, 1 / M_PI),
+      y_array("illuminance_lx", sol.irradiance_lx),
+      rgb_array("illuminance_rgb_lx", sol.irradiance_lx),
+  };
+  const std::vector<VtkArray> points = {
+      rgb_array("vertex_radiosity_lm_m2", sol.vertex_radiosity),
+      y_array("vertex_luminance_cd_m2", sol.vertex_radiosity, 1 / M_PI),
+  };
+  write_patches_vtp((fs::path(outdir) / "solution.vtp").string(), scene, mesh, cells, points);
+  for (const auto &g : res.grids) {
+    write_file_atomic((fs::path(outdir) / "grids" / (g.name + ".csv")).string(), grid_csv(g));
+    write_grid_vtp((fs::path(outdir) / "grids" / (g.name + ".vtp")).string(), g);
+  }
+  write_baked((fs::path(outdir) / "solution.lwb").string(), bake(scene, mesh, sol));
+  sol.stages.push_back({"output", std::chrono::duration<double>(Clock::now() - t).count()});
+
+  json report;
+  report["scene"] = {{"name", scene.name}, {"file", scene.source.string()}};
+  report["mesh"] = {{"patches", ms.patches},          {"vertices", ms.vertices},
+                    {"surfaces", ms.surfaces},        {"regions", ms.regions},
+                    {"area_m2", ms.patch_area_m2},    {"input_area_m2", ms.input_area_m2},
+                    {"max_edge_m", ms.max_edge_m},    {"target_max_edge_m", scene.meshing.max_edge_m},
+                    {"dropped_degenerate_faces", ms.dropped_degenerate}};
+  report["solver"] = {{"method", method_name(sol.method)},
+                      {"iterations", sol.iterations},
+                      {"iterations_unit", sol.method == SolveMethod::Progressive ? "shots" : "sweeps"},
+                      {"residual", sol.residual},
+                      {"tolerance", sol.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance},
+                      {"converged", sol.converged},
+                      {"unshot_fraction", sol.unshot_fraction},
+                      {"rays", sol.rays},
+                      {"rays_per_pair", st.form_factors.rays_per_pair},
+                      {"seed", st.form_factors.seed},
+                      {"matrix_bytes", sol.matrix_bytes},
+                      {"memory_budget_gib", st.memory_budget_gib}};
+  report["form_factors"] = {{"row_sum_mean", sol.form_factors.row_sum_mean},
+                            {"row_sum_min", sol.form_factors.row_sum_min},
+                            {"row_sum_max", sol.form_factors.row_sum_max},
+                            {"reciprocity_error_mean", sol.form_factors.reciprocity_error_mean},
+                            {"reciprocity_error_max", sol.form_factors.reciprocity_error_max},
+                            {"pairs_evaluated", sol.form_factors.pairs_evaluated}};
+  report["energy_lm"] = {{"emitted", sol.energy.emitted_lm},
+                         {"absorbed", sol.energy.absorbed_lm},
+                         {"escaped", sol.energy.escaped_lm},
+                         {"balance_relative_error", sol.energy.relative_error()}};
+  json grids = json::array();
+  for (const auto &g : res.grids) {
+    double d = 0, in = 0;
+    for (const auto &p : g.points) {
+      d += p.direct_lx;
+      in += p.indirect_lx;
+    }
+    const double np = std::max<std::size_t>(1, g.points.size());
+    grids.push_back({{"name", g.name},
+                     {"points", g.points.size()},
+                     {"E_avg_lx", g.e_avg_lx},
+                     {"E_min_lx", g.e_min_lx},
+                     {"E_max_lx", g.e_max_lx},
+                     {"U0", g.uniformity_u0()},
+                     {"E_direct_avg_lx", d / np},
+                     {"E_indirect_avg_lx", in / np}});
+  }
+  report["grids"] = grids;
+  json stages = json::array();
+  for (const auto &s : sol.stages) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}});
+  report["stages"] = stages;
+  report["total_seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  report["peak_memory_mib"] = peak_memory_mib();
+  // The report goes last: its presence marks a complete result.
+  write_file_atomic((fs::path(outdir) / "report.json").string(), report.dump(2) + "\n");
+  res.report = report.dump();
+  res.solution = std::move(sol);
+  res.patches = ms.patches;
+  return res;
+}
+
+namespace {
+
+struct SolveOptions {
+  std::string scene, outdir = "out";
+  std::string method;
+  double tolerance = 0, memory_budget_gib = 0, max_edge_m = 0;
+  int rays = 0;
+  long long seed = -1;
+  bool ambient = false;
+};
+
+int run_solve(const SolveOptions &o) {
+  Scene scene = load_scene(o.scene);
+  for (const auto &w : scene.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
+  if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
+  SolveSettings st;
+  apply_scene_solver_settings(scene, st);
+  if (!o.method.empty()) st.method = parse_method(o.method);
+  if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
+  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
+  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
+  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
+  st.ambient = o.ambient;
+
+  const SolveJobResult r = run_solve_job(scene, st, o.outdir);
+  const auto &sol = r.solution;
+  std::printf("scene      %s: %zu patches\n", scene.name.c_str(), r.patches);
+  std::printf("solver     %s, %d %s, residual %.3g, %llu rays\n", method_name(sol.method), sol.iterations,
+              sol.method == SolveMethod::Progressive ? "shots" : "sweeps", sol.residual,
+              static_cast<unsigned long long>(sol.rays));
+  std::printf("energy     emitted %.6g lm, absorbed %.6g lm, escaped %.6g lm (balance error %.3g%%)\n",
+              sol.energy.emitted_lm, sol.energy.absorbed_lm, sol.energy.escaped_lm,
+              100 * sol.energy.relative_error());
+  for (const auto &g : r.grids)
+    std::printf("grid       %s: Eavg %.4g lx, Emin %.4g lx, Emax %.4g lx, U0 %.3f\n", g.name.c_str(), g.e_avg_lx,
+                g.e_min_lx, g.e_max_lx, g.uniformity_u0());
+  std::printf("wrote      %s/{solution.vtp, solution.lwb, report.json, grids/}\n", o.outdir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Action add_solve_command(CLI::App &app) {
+  auto o = std::make_shared<SolveOptions>();
+  CLI::App *cmd = app.add_subcommand("solve", "Solve a scene's radiosity and write the solution to OUTDIR");
+  cmd->add_option("scene", o->scene, "Scene file (.json) or OBJ file")->required();
+  cmd->add_option("-o,--output", o->outdir, "Output folder")->capture_default_str();
+  cmd->add_option("--method", o->method,
+                  "auto (Gauss-Seidel if the dense matrix fits the budget, else progressive), "
+                  "gauss-seidel, jacobi, progressive, direct (Eigen LU; small systems)")
+      ->check(CLI::IsMember({"auto", "gauss-seidel", "jacobi", "progressive", "direct"}));
+  cmd->add_option("--tolerance", o->tolerance,
+                  "Stopping tolerance: relative residual (gathering) or unshot flux fraction (progressive)")
+      ->check(CLI::Range(1e-12, 0.5));
+  cmd->add_option("--rays", o->rays, "Visibility rays per patch pair (4-32 classic; default: scene or 16)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--seed", o->seed, "Sampling seed (default: scene or 1)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--memory-budget", o->memory_budget_gib, "Dense matrix memory budget in GiB (default 2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--ambient", o->ambient, "Progressive refinement: add the ambient term (for previews)");
+  return [o] { return run_solve(*o); };
+}
+
+}  // namespace lw::app

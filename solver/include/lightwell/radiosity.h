@@ -1,0 +1,125 @@
+// lightwell — the radiosity solve: B_i = E_i + ρ_i Σ_j F_ij B_j per RGB channel, vertex
+// radiosities, illuminance at measurement points, energy balance and the baked solution.
+//
+// Units: exitance and radiosity in lm/m², illuminance in lx, flux in lm, luminance in cd/m²
+// (B/π for a Lambertian surface). Colour is linear Rec.709 RGB; photometric values are Y.
+#pragma once
+
+#include "lightwell/form_factors.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lw {
+
+enum class SolveMethod { Auto, GaussSeidel, Jacobi, Progressive, Direct };
+SolveMethod parse_method(const std::string &name);  // throws std::invalid_argument
+const char *method_name(SolveMethod m);
+
+struct SolveSettings {
+  SolveMethod method = SolveMethod::Auto;
+  // Gathering methods stop when the relative residual Σ A_i |r_i| / Σ A_i B_i (the
+  // unbalanced share of the radiosity flux, worst channel) falls below this; progressive
+  // refinement stops when the unshot flux falls below this fraction of the emitted flux.
+  double tolerance = 1e-5;
+  double progressive_tolerance = 1e-3;  // "light absorbed": 0.1% of the emitted flux unshot
+  int max_iterations = 10000;           // sweeps (gathering) or shots / 1000 (progressive)
+  double memory_budget_gib = 2.0;       // dense float matrix budget; past it, progressive
+  bool ambient = false;                 // progressive: add the ambient term to the result
+  FormFactorSettings form_factors;
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct EnergyBalance {
+  double emitted_lm = 0;   // emitters' Σ E_i A_i plus point sources' flux (Y)
+  double absorbed_lm = 0;  // Σ (1 − ρ_i) A_i H_i (Y)
+  double escaped_lm = 0;   // flux leaving through openings: Σ A_j B_j (1 − Σ_k F_jk) + point flux hitting nothing
+  double relative_error() const {
+    return emitted_lm > 0 ? std::abs(absorbed_lm + escaped_lm - emitted_lm) / emitted_lm : 0.0;
+  }
+};
+
+struct RadiositySolution {
+  std::vector<Rgb> emission;           // E_i: own exitance (lm/m²)
+  std::vector<Rgb> direct_points_lx;   // illuminance from point sources, patch average (lx)
+  std::vector<Rgb> radiosity;          // B_i (lm/m²)
+  std::vector<Rgb> irradiance_lx;      // H_i = Σ_j F_ij B_j + point sources: incident illuminance (lx)
+  std::vector<Rgb> vertex_radiosity;   // per OpenMesh vertex (lm/m²)
+
+  SolveMethod method = SolveMethod::Auto;  // the method that ran
+  int iterations = 0;       // sweeps, or shots for progressive
+  double residual = 0;      // final relative residual (gathering) or unshot fraction (progressive)
+  double unshot_fraction = 0;
+  bool converged = false;
+  std::uint64_t rays = 0;   // form-factor and point-source rays
+  FormFactorDiagnostics form_factors;
+  EnergyBalance energy;
+  std::vector<StageTime> stages;
+  double matrix_bytes = 0;  // dense matrix memory (0 when matrix-free)
+};
+
+// Solves the scene's radiosity on `mesh`. Throws std::runtime_error on no convergence
+// within max_iterations (the message says how far it got).
+RadiositySolution solve_radiosity(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays,
+                                  const SolveSettings &settings);
+
+// The solve's building blocks, public so that tests can check each.
+
+// Point sources' direct illuminance on every patch, averaged over the patch with visibility:
+// exact solid angle (isotropic) or projected solid angle (Lambertian) times the unoccluded
+// fraction of shadow rays to stratified points.
+std::vector<Rgb> point_source_irradiance(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays,
+                                         const FormFactorSettings &ff, std::uint64_t *rays_cast = nullptr);
+
+// Vertex radiosities from patch values: the area-weighted mean of the patches around each
+// interior vertex; at boundary vertices a least-squares linear fit over nearby patch
+// centroids of the same region, evaluated at the vertex and clamped at zero.
+std::vector<Rgb> vertex_values(const PatchMesh &mesh, const std::vector<Rgb> &patch_values);
+
+struct PointIlluminance {
+  Vec3 position_m, normal;
+  double direct_lx = 0, indirect_lx = 0;  // photometric Y
+  Rgb direct_rgb{0, 0, 0}, indirect_rgb{0, 0, 0};
+  double total_lx() const { return direct_lx + indirect_lx; }
+};
+
+struct GridResult {
+  std::string name;
+  std::vector<PointIlluminance> points;
+  double e_avg_lx = 0, e_min_lx = 0, e_max_lx = 0;
+  double uniformity_u0() const { return e_avg_lx > 0 ? e_min_lx / e_avg_lx : 0.0; }
+};
+
+// Illuminance at a grid's points: direct from point sources and emitters (own exitance E_j),
+// indirect from every patch's reflected exitance B_j − E_j, both with visibility.
+GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMesh &mesh,
+                            const RayEngine &rays, const FormFactors &ff, const RadiositySolution &sol);
+
+// The baked solution, for `render` and `view` without solving again: patches, materials,
+// lights, views and radiosities. Binary, little-endian, versioned; written atomically.
+struct BakedSolution {
+  std::string scene_name;
+  std::vector<Material> materials;
+  std::vector<PointLight> lights;
+  std::vector<View> views;
+  std::vector<Vec3> vertices_m;
+  std::vector<std::array<int, 3>> faces;  // vertex indices per patch
+  std::vector<int> face_material, face_surface;
+  std::vector<Rgb> face_radiosity, face_emission, face_irradiance_lx, vertex_radiosity;
+};
+BakedSolution bake(const Scene &scene, const PatchMesh &mesh, const RadiositySolution &sol);
+void write_baked(const std::string &path, const BakedSolution &b);
+BakedSolution read_baked(const std::string &path);  // throws InputError
+
+// The patch mesh of a baked solution, for ray casting: patch i is baked face i, with its
+// corners in the face's vertex order (so a hit's barycentrics weight faces[i]'s vertices).
+PatchMesh patch_mesh_of(const BakedSolution &b);
+
+}  // namespace lw

@@ -1,0 +1,195 @@
+// Point-source direct light on patches, vertex radiosities, and illuminance at measurement
+// points (direct and indirect, with visibility).
+#include "lightwell/radiosity.h"
+
+#include "lightwell/progress.h"
+#include "sampling.h"
+
+#include <Eigen/Dense>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace lw {
+
+namespace {
+
+constexpr std::uint64_t kPointLightSalt = 0x706f696e746c6974ull;  // "pointlit"
+constexpr std::uint64_t kGridSalt = 0x6772696400000000ull;        // "grid"
+
+std::uint64_t hash_string(const std::string &s) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char ch : s) h = (h ^ ch) * 1099511628211ull;
+  return h;
+}
+
+// Solid angle (sr) of triangle abc seen from the origin (Van Oosterom & Strackee, 1983).
+double solid_angle(const Vec3 &a, const Vec3 &b, const Vec3 &c) {
+  const double la = a.norm(), lb = b.norm(), lc = c.norm();
+  const double num = std::abs(a.dot(b.cross(c)));
+  const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+  double omega = 2 * std::atan2(num, den);
+  if (omega < 0) omega += 2 * M_PI;
+  return omega;
+}
+
+}  // namespace
+
+std::vector<Rgb> point_source_irradiance(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays,
+                                         const FormFactorSettings &ff, std::uint64_t *rays_cast) {
+  const std::size_t n = mesh.size();
+  std::vector<Rgb> E(n, Rgb(0, 0, 0));
+  if (scene.lights.empty()) return E;
+  const int samples = std::max(1, ff.rays_per_pair);
+  std::vector<std::uint64_t> cast(n, 0);
+  Progress progress("point sources", n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    const Patch &p = mesh[i];
+    for (std::size_t l = 0; l < scene.lights.size(); ++l) {
+      const PointLight &light = scene.lights[l];
+      if (!(p.normal.dot(light.position_m - p.v[0]) > 0)) continue;  // behind or in the plane
+      // Unoccluded flux onto the patch (lm per unit of the light's colour): exact.
+      double flux;
+      if (light.distribution == LightDistribution::Isotropic) {
+        flux = light.intensity_cd * solid_angle(p.v[0] - light.position_m, p.v[1] - light.position_m,
+                                                p.v[2] - light.position_m);
+      } else {
+        flux = light.intensity_cd * M_PI * point_to_polygon(light.position_m, light.axis, p.v, 3);
+      }
+      if (!(flux > 0)) continue;
+      // Visible share: shadow rays to stratified points, weighted by the local illuminance.
+      detail::Rng rng(detail::hash3(ff.seed, kPointLightSalt ^ l, i));
+      const double ru = rng.uniform(), rv = rng.uniform();
+      double w_all = 0, w_vis = 0;
+      for (int s = 0; s < samples; ++s) {
+        const Vec3 q = detail::hammersley_on_triangle(p.v, s, samples, ru, rv);
+        const Vec3 d = light.position_m - q;
+        const double r2 = d.squaredNorm();
+        const Vec3 dir = d / std::sqrt(r2);
+        const double w = light.intensity_towards_cd(-dir) * std::max(0.0, p.normal.dot(dir)) / r2;
+        if (!(w > 0)) continue;
+        w_all += w;
+        ++cast[i];
+        if (rays.visible(q, p.normal, light.position_m, -dir)) w_vis += w;
+      }
+      if (w_all > 0) E[i] += light.color * (flux / p.area_m2) * (w_vis / w_all);
+    }
+    progress.add();
+  });
+  if (rays_cast) {
+    *rays_cast = 0;
+    for (auto c : cast) *rays_cast += c;
+  }
+  return E;
+}
+
+std::vector<Rgb> vertex_values(const PatchMesh &pm, const std::vector<Rgb> &values) {
+  const OMesh &m = pm.mesh();
+  std::vector<Rgb> out(m.n_vertices(), Rgb(0, 0, 0));
+  tbb::parallel_for(std::size_t(0), m.n_vertices(), [&](std::size_t vi) {
+    const OMesh::VertexHandle v = m.vertex_handle(static_cast<unsigned>(vi));
+    double area = 0;
+    Rgb mean(0, 0, 0);
+    for (auto f : m.vf_range(v)) {
+      const Patch &p = pm[std::size_t(f.idx())];
+      area += p.area_m2;
+      mean += p.area_m2 * values[std::size_t(f.idx())];
+    }
+    if (area <= 0) return;  // an isolated vertex
+    mean /= area;
+    if (!m.is_boundary(v)) {
+      out[vi] = mean;
+      return;
+    }
+    // Boundary: extrapolate from the interior with a least-squares plane B(x) = a + g·(x − v)
+    // through the centroids of the patches within two rings of v (all of one region, since
+    // regions share no vertices).
+    std::set<int> faces;
+    for (auto f : m.vf_range(v))
+      for (auto w : m.fv_range(f))
+        for (auto g : m.vf_range(w)) faces.insert(g.idx());
+    const auto &pv = m.point(v);
+    const Vec3 x0(pv[0], pv[1], pv[2]);
+    const Vec3 nrm = pm[std::size_t(m.cvf_begin(v)->idx())].normal;
+    const Vec3 ax = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+    const Vec3 ay = nrm.cross(ax);
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Matrix<double, 3, 3> AtB = Eigen::Matrix3d::Zero();  // columns: RGB
+    double spread = 0;
+    for (int f : faces) {
+      const Patch &p = pm[std::size_t(f)];
+      const Vec3 d = p.centroid_m - x0;
+      const Eigen::Vector3d row(1, d.dot(ax), d.dot(ay));
+      AtA += row * row.transpose();
+      AtB += row * values[std::size_t(f)].matrix().transpose();
+      spread = std::max(spread, d.norm());
+    }
+    // The fit needs centroids that span the plane; otherwise keep the average.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(AtA.bottomRightCorner<2, 2>() -
+                                                      AtA.bottomLeftCorner<2, 1>() * AtA.topRightCorner<1, 2>() /
+                                                          AtA(0, 0));
+    const double lam_min = es.eigenvalues().minCoeff() / AtA(0, 0);
+    if (faces.size() < 3 || !(lam_min > 1e-4 * spread * spread)) {
+      out[vi] = mean;
+      return;
+    }
+    const Eigen::Matrix3d coef = AtA.ldlt().solve(AtB);
+    for (int c = 0; c < 3; ++c) out[vi][c] = std::max(0.0, coef(0, c));
+  });
+  return out;
+}
+
+GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMesh &mesh, const RayEngine &rays,
+                            const FormFactors &ff, const RadiositySolution &sol) {
+  GridResult out;
+  out.name = grid.name;
+  out.points.resize(grid.points.size());
+  const std::size_t n = mesh.size();
+  Progress progress("grid " + grid.name, grid.points.size());
+  tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
+    const GridPoint &gp = grid.points[k];
+    PointIlluminance &pi = out.points[k];
+    pi.position_m = gp.position_m;
+    pi.normal = gp.normal;
+    Rgb direct(0, 0, 0), indirect(0, 0, 0);
+    for (const PointLight &l : scene.lights) {
+      const Vec3 d = l.position_m - gp.position_m;
+      const double r2 = d.squaredNorm();
+      if (!(r2 > 0)) continue;
+      const Vec3 dir = d / std::sqrt(r2);
+      const double cos_r = gp.normal.dot(dir);
+      if (cos_r <= 0) continue;
+      if (!rays.visible(gp.position_m, gp.normal, l.position_m, -dir)) continue;
+      direct += l.color * (l.intensity_towards_cd(-dir) * cos_r / r2);
+    }
+    const std::uint64_t salt = detail::hash3(kGridSalt, hash_string(grid.name), k);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Rgb &B = sol.radiosity[j], &E = sol.emission[j];
+      if (B.maxCoeff() <= 0) continue;
+      const double f = ff.point_to_patch(gp.position_m, gp.normal, int(j), salt);
+      if (f <= 0) continue;
+      direct += f * E;
+      indirect += f * (B - E).max(0.0);
+    }
+    pi.direct_rgb = direct;
+    pi.indirect_rgb = indirect;
+    pi.direct_lx = luminance_y(direct);
+    pi.indirect_lx = luminance_y(indirect);
+    progress.add();
+  });
+  if (!out.points.empty()) {
+    double sum = 0;
+    out.e_min_lx = out.e_max_lx = out.points[0].total_lx();
+    for (const auto &p : out.points) {
+      sum += p.total_lx();
+      out.e_min_lx = std::min(out.e_min_lx, p.total_lx());
+      out.e_max_lx = std::max(out.e_max_lx, p.total_lx());
+    }
+    out.e_avg_lx = sum / double(out.points.size());
+  }
+  return out;
+}
+
+}  // namespace lw

@@ -1,0 +1,277 @@
+// The one wrapper around Embree 3: device, scene and every ray the solver casts.
+#include "lightwell/form_factors.h"
+
+#include "sampling.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace lw {
+
+namespace {
+
+// ε bounds (m): below 1 µm float rounding of room-sized scenes starts to matter; above
+// 1 mm the offset would visibly open corners.
+constexpr double kEpsilonMin_m = 1e-6;
+constexpr double kEpsilonMax_m = 1e-3;
+// Never closer than this many float ulps of the largest coordinate: Embree works in float.
+constexpr double kEpsilonUlps = 64;
+// Visibility rays stop this fraction short of the far end.
+constexpr float kShadowEpsilon = 1e-4f;
+
+const char *error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "unrecognised error";
+}
+
+struct alignas(64) RayCounter {
+  std::uint64_t n = 0;
+};
+
+}  // namespace
+
+struct RayEngine::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  Options options;
+  double epsilon = 0, diagonal = 0;
+  std::size_t patches = 0;
+  struct Triangle {
+    Vec3 v[3], normal;
+  };
+  std::vector<Triangle> triangles;  // for cast_random_segments
+  // Per-thread counters: an atomic shared by all threads would bounce a cache line per ray.
+  mutable tbb::enumerable_thread_specific<RayCounter, tbb::cache_aligned_allocator<RayCounter>,
+                                          tbb::ets_key_per_instance>
+      counters;
+  // The first error Embree reported, kept so that the wrapper can throw it from C++ code
+  // (throwing through Embree's own frames from the callback is not safe).
+  std::mutex error_mutex;
+  std::string first_error;
+
+  static void on_error(void *user, RTCError code, const char *message) {
+    auto *self = static_cast<Impl *>(user);
+    std::fprintf(stderr, "lightwell: Embree error: %s: %s\n", error_name(code), message ? message : "");
+    std::lock_guard<std::mutex> lock(self->error_mutex);
+    if (self->first_error.empty())
+      self->first_error = std::string(error_name(code)) + ": " + (message ? message : "");
+  }
+
+  void check(const char *what) {
+    std::string err;
+    {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      err = first_error;
+    }
+    if (err.empty() && device) {
+      const RTCError code = rtcGetDeviceError(device);
+      if (code != RTC_ERROR_NONE) err = error_name(code);
+    }
+    if (!err.empty()) throw std::runtime_error(std::string("ray engine: ") + what + ": " + err);
+  }
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void count(std::uint64_t n) const { counters.local().n += n; }
+
+  // One occlusion ray between already offset ends: true when unoccluded.
+  bool unoccluded(const Vec3 &o, const Vec3 &e) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay ray;
+    ray.org_x = float(o.x());
+    ray.org_y = float(o.y());
+    ray.org_z = float(o.z());
+    ray.dir_x = float(e.x() - o.x());
+    ray.dir_y = float(e.y() - o.y());
+    ray.dir_z = float(e.z() - o.z());
+    ray.tnear = 0.0f;
+    ray.tfar = 1.0f - kShadowEpsilon;  // the direction spans the segment: t in (0, 1)
+    ray.time = 0.0f;
+    ray.mask = 0xffffffffu;
+    ray.id = 0;
+    ray.flags = 0;
+    rtcOccluded1(scene, &context, &ray);
+    return ray.tfar >= 0.0f;  // Embree sets tfar = -inf on a hit
+  }
+};
+
+RayEngine::RayEngine(const PatchMesh &mesh) : RayEngine(mesh, Options{}) {}
+
+RayEngine::RayEngine(const PatchMesh &mesh, Options options) : impl_(std::make_unique<Impl>()) {
+  Impl &m = *impl_;
+  m.options = options;
+  m.patches = mesh.size();
+  m.triangles.reserve(mesh.size());
+  for (const Patch &p : mesh.patches()) m.triangles.push_back({{p.v[0], p.v[1], p.v[2]}, p.normal});
+
+  m.device = rtcNewDevice(nullptr);
+  if (!m.device)
+    throw std::runtime_error(std::string("ray engine: cannot create an Embree device: ") +
+                             error_name(rtcGetDeviceError(nullptr)));
+  rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
+
+  m.scene = rtcNewScene(m.device);
+  m.check("rtcNewScene");
+  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(m.scene, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+
+  Eigen::AlignedBox3d box;
+  double max_coord = 0;
+  for (const Patch &p : mesh.patches())
+    for (const Vec3 &v : p.v) {
+      box.extend(v);
+      max_coord = std::max(max_coord, v.cwiseAbs().maxCoeff());
+    }
+
+  if (!mesh.patches().empty()) {
+    RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    m.check("rtcNewGeometry");
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    const std::size_t n = mesh.size();
+    // Three vertices of its own per patch: primitive i is patch i, with no index to share.
+    auto *vb = static_cast<float *>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
+    auto *ib = static_cast<unsigned *>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
+    if (!vb || !ib) {
+      rtcReleaseGeometry(geom);
+      m.check("rtcSetNewGeometryBuffer");
+      throw std::runtime_error("ray engine: cannot allocate geometry buffers");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Patch &p = mesh[i];
+      for (int k = 0; k < 3; ++k) {
+        vb[9 * i + 3 * k + 0] = float(p.v[k].x());
+        vb[9 * i + 3 * k + 1] = float(p.v[k].y());
+        vb[9 * i + 3 * k + 2] = float(p.v[k].z());
+        ib[3 * i + k] = unsigned(3 * i + k);
+      }
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(m.scene, geom, 0);
+    rtcReleaseGeometry(geom);
+    m.check("geometry");
+  }
+  rtcCommitScene(m.scene);
+  m.check("rtcCommitScene");
+
+  m.diagonal = mesh.patches().empty() ? 0.0 : box.diagonal().norm();
+  const double relative = std::clamp(options.epsilon_relative * m.diagonal, kEpsilonMin_m, kEpsilonMax_m);
+  m.epsilon = std::max(relative, kEpsilonUlps * double(FLT_EPSILON) * max_coord);
+}
+
+RayEngine::~RayEngine() = default;
+
+double RayEngine::epsilon_m() const { return impl_->epsilon; }
+double RayEngine::scene_diagonal_m() const { return impl_->diagonal; }
+
+bool RayEngine::visible(const Vec3 &p, const Vec3 &n_p, const Vec3 &q, const Vec3 &n_q) const {
+  impl_->count(1);
+  const double e = impl_->epsilon;
+  return impl_->unoccluded(p + e * n_p, q + e * n_q);
+}
+
+int RayEngine::visible_many(const Vec3 *p, const Vec3 &n_p, const Vec3 *q, const Vec3 &n_q, int count,
+                            unsigned char *vis) const {
+  if (count <= 0) return 0;
+  impl_->count(std::uint64_t(count));
+  const Vec3 dp = impl_->epsilon * n_p, dq = impl_->epsilon * n_q;
+  int seen = 0;
+  for (int k = 0; k < count; ++k) {
+    vis[k] = impl_->unoccluded(p[k] + dp, q[k] + dq) ? 1 : 0;
+    seen += vis[k];
+  }
+  return seen;
+}
+
+RayEngine::Hit RayEngine::intersect(const Vec3 &o, const Vec3 &d, double tmin, double tmax) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = float(o.x());
+  rh.ray.org_y = float(o.y());
+  rh.ray.org_z = float(o.z());
+  rh.ray.dir_x = float(d.x());
+  rh.ray.dir_y = float(d.y());
+  rh.ray.dir_z = float(d.z());
+  rh.ray.tnear = float(std::max(tmin, 0.0));
+  rh.ray.tfar = tmax >= double(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                  : float(tmax);
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  Hit hit;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+  hit.hit = true;
+  hit.t = rh.ray.tfar;
+  hit.patch = int(rh.hit.primID);
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  return hit;
+}
+
+std::uint64_t RayEngine::rays_cast() const {
+  std::uint64_t total = 0;
+  for (const RayCounter &c : impl_->counters) total += c.n;
+  return total;
+}
+
+std::uint64_t RayEngine::cast_random_segments(std::uint64_t n, std::uint64_t seed) const {
+  const Impl &m = *impl_;
+  if (m.patches == 0 || n == 0) return 0;
+  constexpr std::uint64_t kBlock = 4096;  // rays per independently seeded block
+  const std::uint64_t blocks = (n + kBlock - 1) / kBlock;
+  const double e = m.epsilon;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::uint64_t>(0, blocks), std::uint64_t(0),
+      [&](const tbb::blocked_range<std::uint64_t> &r, std::uint64_t seen) {
+        for (std::uint64_t b = r.begin(); b != r.end(); ++b) {
+          detail::Rng rng(detail::hash3(seed, b, 0x5e97e475ull));
+          const std::uint64_t end = std::min(n, (b + 1) * kBlock);
+          for (std::uint64_t k = b * kBlock; k < end; ++k) {
+            const Impl::Triangle &a = m.triangles[rng.next() % m.patches];
+            const Impl::Triangle &c = m.triangles[rng.next() % m.patches];
+            const Vec3 p = detail::square_to_triangle(a.v[0], a.v[1], a.v[2], rng.uniform(), rng.uniform());
+            const Vec3 q = detail::square_to_triangle(c.v[0], c.v[1], c.v[2], rng.uniform(), rng.uniform());
+            // Each end offset towards the other's side of its own plane.
+            const Vec3 d = q - p;
+            const Vec3 np = d.dot(a.normal) >= 0 ? a.normal : Vec3(-a.normal);
+            const Vec3 nq = d.dot(c.normal) <= 0 ? c.normal : Vec3(-c.normal);
+            seen += m.unoccluded(p + e * np, q + e * nq) ? 1 : 0;
+          }
+        }
+        return seen;
+      },
+      [](std::uint64_t x, std::uint64_t y) { return x + y; });
+}
+
+}  // namespace lw

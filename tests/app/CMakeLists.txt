@@ -1,0 +1,1 @@
+# Tests of the lightwell executable's jobs (batch solves).

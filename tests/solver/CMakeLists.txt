@@ -1,0 +1,9 @@
+lightwell_test(form_factor_tests form_factor_test.cpp)
+target_link_libraries(form_factor_tests PRIVATE lightwell::solver TBB::tbb)
+
+lightwell_test(radiosity_tests radiosity_test.cpp)
+target_link_libraries(radiosity_tests PRIVATE lightwell::solver)
+
+lightwell_test(solve_cli_tests solve_cli_test.cpp)
+target_link_libraries(solve_cli_tests PRIVATE nlohmann_json::nlohmann_json VTK::IOXML VTK::CommonDataModel)
+add_dependencies(solve_cli_tests lightwell)

@@ -1,0 +1,57 @@
+// Test scenes built in code: boxes and rectangles with named surfaces and materials.
+#pragma once
+
+#include "lightwell/scene.h"
+
+#include <string>
+
+namespace lw::test {
+
+// Adds (or finds) a material; returns its index.
+inline int material(Scene &s, const std::string &name, const Rgb &diffuse, const Rgb &emission = Rgb(0, 0, 0)) {
+  int id = s.find_material(name);
+  if (id < 0) {
+    s.materials.push_back({});
+    id = int(s.materials.size()) - 1;
+    s.materials[id].name = name;
+  }
+  s.materials[id].diffuse = diffuse;
+  s.materials[id].emission_lm_m2 = emission;
+  return id;
+}
+
+inline int surface(Scene &s, const std::string &name) {
+  for (std::size_t i = 0; i < s.surfaces.size(); ++i)
+    if (s.surfaces[i].name == name) return int(i);
+  s.surfaces.push_back({name, "test", std::nullopt});
+  return int(s.surfaces.size()) - 1;
+}
+
+// The quad a, b, c, d (in order), facing `facing` (its winding is chosen to match).
+inline void quad(Scene &s, Vec3 a, Vec3 b, Vec3 c, Vec3 d, const Vec3 &facing, int surf, int mat) {
+  if ((b - a).cross(c - a).dot(facing) < 0) std::swap(b, d);
+  s.triangles.push_back({{a, b, c}, surf, mat});
+  s.triangles.push_back({{a, c, d}, surf, mat});
+  s.input_area_m2 += (b - a).cross(c - a).norm() / 2 + (c - a).cross(d - a).norm() / 2;
+}
+
+// An axis-aligned box [lo, hi], its six faces facing inwards (a room) or outwards (a block),
+// named prefix + floor/ceiling/x0/x1/z0/z1. `mat_of(face name)` picks each face's material.
+template <class MatOf>
+void box(Scene &s, const Vec3 &lo, const Vec3 &hi, bool inward, const std::string &prefix, MatOf mat_of) {
+  const Vec3 c = (lo + hi) / 2;
+  const double sign = inward ? 1 : -1;
+  auto face = [&](const std::string &name, Vec3 a, Vec3 b, Vec3 cc, Vec3 d) {
+    const Vec3 centre = (a + b + cc + d) / 4;
+    quad(s, a, b, cc, d, sign * (c - centre), surface(s, prefix + name), mat_of(name));
+  };
+  const double x0 = lo.x(), y0 = lo.y(), z0 = lo.z(), x1 = hi.x(), y1 = hi.y(), z1 = hi.z();
+  face("floor", {x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1});
+  face("ceiling", {x0, y1, z0}, {x1, y1, z0}, {x1, y1, z1}, {x0, y1, z1});
+  face("x0", {x0, y0, z0}, {x0, y1, z0}, {x0, y1, z1}, {x0, y0, z1});
+  face("x1", {x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1});
+  face("z0", {x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0});
+  face("z1", {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1});
+}
+
+}  // namespace lw::test

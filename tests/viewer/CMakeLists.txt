@@ -1,0 +1,2 @@
+# Tests of lightwell::viewer: the render pass and the interactive viewer. Each part appends
+# its own targets below.
