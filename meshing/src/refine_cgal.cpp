@@ -84,10 +84,49 @@ private:
   std::vector<std::vector<int>> cells_;
 };
 
+// Snaps points closer than `tol` to one representative (the first seen), so that
+// near-duplicate input vertices, such as a polygon's closing vertex at cos 2π, sin 2π
+// instead of (1, 0), do not make constraints that meet at a vanishing angle: Delaunay
+// refinement cannot resolve those, and CGAL's mesher recurses until it crashes.
+class PointSnapper {
+public:
+  explicit PointSnapper(double tol) : tol_(tol) {}
+  Eigen::Vector2d snap(const Eigen::Vector2d &p) {
+    const long long cx = cell(p.x()), cy = cell(p.y());
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy) {
+        auto it = grid_.find(key(cx + dx, cy + dy));
+        if (it == grid_.end()) continue;
+        for (const auto &q : it->second)
+          if ((q - p).squaredNorm() <= tol_ * tol_) return q;
+      }
+    grid_[key(cx, cy)].push_back(p);
+    return p;
+  }
+
+private:
+  long long cell(double x) const { return (long long)std::floor(x / tol_); }
+  static std::uint64_t key(long long x, long long y) {
+    return std::uint64_t(x) * 0x9e3779b97f4a7c15ull ^ std::uint64_t(y);
+  }
+  double tol_;
+  std::unordered_map<std::uint64_t, std::vector<Eigen::Vector2d>> grid_;
+};
+
 }  // namespace
 
-Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris,
+Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris_in,
                         const std::vector<std::array<bool, 3>> &constrained, double max_edge) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  for (const auto &t : tris_in)
+    for (const auto &p : t) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  PointSnapper snapper(1e-9 * std::max((hi - lo).maxCoeff(), 1e-300));
+  std::vector<std::array<Eigen::Vector2d, 3>> tris(tris_in.size());
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    for (int k = 0; k < 3; ++k) tris[i][k] = snapper.snap(tris_in[i][k]);
   CDT cdt;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const auto &t = tris[i];

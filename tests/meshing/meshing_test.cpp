@@ -418,6 +418,34 @@ TEST(DegenerateInput, FacesWithoutAreaAreDroppedAndCounted) {
   EXPECT_NE(r.out.find("dropped      4 degenerate input faces"), std::string::npos) << r.out;
 }
 
+// A polygon meshed as a fan whose closing vertex is computed at angle 2π, 2.4e-16 m from the
+// first: near-duplicate vertices must be snapped, or CGAL's refinement recurses on the
+// vanishing angle between two boundary edges until it crashes.
+TEST(DegenerateInput, NearDuplicateVerticesOfAFan) {
+  lw::Scene s;
+  s.materials.push_back(lw::Material{});
+  s.materials[0].name = "grey";
+  s.surfaces.push_back(lw::Surface{"disk", "test", {}});
+  const int sides = 96;
+  double area = 0;
+  auto at = [&](int k) {
+    const double a = 2 * M_PI * k / sides;
+    return Vec3(std::cos(a), std::sin(a), 0);
+  };
+  for (int k = 0; k < sides; ++k) {
+    s.triangles.push_back({{Vec3::Zero(), at(k), at(k + 1)}, 0, 0});
+    area += 0.5 * at(k).cross(at(k + 1)).norm();
+  }
+  s.input_area_m2 = area;
+  for (double edge : {0.3, 0.1}) {
+    s.meshing.max_edge_m = edge;
+    const lw::PatchMesh mesh = lw::mesh_scene(s);
+    EXPECT_NEAR(mesh.total_area_m2(), area, 1e-9 * area) << edge;
+    expect_edges_within_targets(s, mesh);
+    lwtest::expect_mesh_invariants(mesh);
+  }
+}
+
 // Two coplanar faces of one surface and material that overlap: the mesher covers their
 // union once, and the command says that the patches cover less than the input.
 TEST(DegenerateInput, OverlappingFacesAreMeshedOnceWithAWarning) {

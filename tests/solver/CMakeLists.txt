@@ -1,7 +1,9 @@
 lightwell_test(form_factor_tests form_factor_test.cpp)
+target_include_directories(form_factor_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(form_factor_tests PRIVATE lightwell::solver TBB::tbb)
 
 lightwell_test(radiosity_tests radiosity_test.cpp)
+target_include_directories(radiosity_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(radiosity_tests PRIVATE lightwell::solver)
 
 lightwell_test(solve_cli_tests solve_cli_test.cpp)

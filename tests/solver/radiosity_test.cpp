@@ -17,6 +17,7 @@ using test::box;
 using test::material;
 using test::quad;
 using test::surface;
+using test::tc53_room;
 
 struct Solved {
   Scene scene;
@@ -177,25 +178,6 @@ TEST(Cie171, Tc52PointSource) {
 
 // CIE 171 TC 5.3: a 1 × 1 m Lambertian source of 1000 cd/m² in the ceiling of a black
 // 4 × 4 × 3 m room. Floor illuminance along the centre line.
-
-Scene tc53_room() {
-  Scene s;
-  const int black = material(s, "black", Rgb::Zero());
-  const int lum = material(s, "luminaire", Rgb::Zero(), Rgb::Constant(1000 * M_PI));
-  box(s, Vec3(0, 0, 0), Vec3(4, 3, 4), true, "", [&](const std::string &) { return black; });
-  // Replace the ceiling by a ring around the source.
-  s.triangles.erase(std::remove_if(s.triangles.begin(), s.triangles.end(),
-                                   [&](const InputTriangle &t) { return t.surface == surface(s, "ceiling"); }),
-                    s.triangles.end());
-  const int ceil = surface(s, "ceiling");
-  const Vec3 down = -Vec3::UnitY();
-  quad(s, {0, 3, 0}, {1.5, 3, 0}, {1.5, 3, 4}, {0, 3, 4}, down, ceil, black);
-  quad(s, {2.5, 3, 0}, {4, 3, 0}, {4, 3, 4}, {2.5, 3, 4}, down, ceil, black);
-  quad(s, {1.5, 3, 0}, {2.5, 3, 0}, {2.5, 3, 1.5}, {1.5, 3, 1.5}, down, ceil, black);
-  quad(s, {1.5, 3, 2.5}, {2.5, 3, 2.5}, {2.5, 3, 4}, {1.5, 3, 4}, down, ceil, black);
-  quad(s, {1.5, 3, 1.5}, {2.5, 3, 1.5}, {2.5, 3, 2.5}, {1.5, 3, 2.5}, down, surface(s, "source"), lum);
-  return s;
-}
 
 TEST(Cie171, Tc53AreaSource) {
   Scene s = tc53_room();

@@ -3,6 +3,8 @@
 
 #include "lightwell/scene.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace lw::test {
@@ -52,6 +54,29 @@ void box(Scene &s, const Vec3 &lo, const Vec3 &hi, bool inward, const std::strin
   face("x1", {x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1});
   face("z0", {x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0});
   face("z1", {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1});
+}
+
+// CIE 171 TC 5.3's room: black, 4 × 4 × 3 m, with a 1 × 1 m Lambertian source of
+// 1000 cd/m² (exitance 1000 π lm/m²) in the middle of its ceiling, facing down.
+inline Scene tc53_room() {
+  Scene s;
+  const int black = material(s, "black", Rgb::Zero());
+  const int lum = material(s, "luminaire", Rgb::Zero(), Rgb::Constant(1000 * M_PI));
+  box(s, Vec3(0, 0, 0), Vec3(4, 3, 4), true, "", [&](const std::string &) { return black; });
+  // Replace the ceiling by a ring around the source.
+  s.triangles.erase(std::remove_if(s.triangles.begin(), s.triangles.end(),
+                                   [&](const InputTriangle &t) { return t.surface == surface(s, "ceiling"); }),
+                    s.triangles.end());
+  const int ceil = surface(s, "ceiling");
+  const Vec3 down = -Vec3::UnitY();
+  quad(s, {0, 3, 0}, {1.5, 3, 0}, {1.5, 3, 4}, {0, 3, 4}, down, ceil, black);
+  quad(s, {2.5, 3, 0}, {4, 3, 0}, {4, 3, 4}, {2.5, 3, 4}, down, ceil, black);
+  quad(s, {1.5, 3, 0}, {2.5, 3, 0}, {2.5, 3, 1.5}, {1.5, 3, 1.5}, down, ceil, black);
+  quad(s, {1.5, 3, 2.5}, {2.5, 3, 2.5}, {2.5, 3, 4}, {1.5, 3, 4}, down, ceil, black);
+  quad(s, {1.5, 3, 1.5}, {2.5, 3, 1.5}, {2.5, 3, 2.5}, {1.5, 3, 2.5}, down, surface(s, "source"), lum);
+  s.input_area_m2 = 0;
+  for (const auto &t : s.triangles) s.input_area_m2 += (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm() / 2;
+  return s;
 }
 
 }  // namespace lw::test
