@@ -213,6 +213,9 @@ std::vector<Job> expand_inputs(const std::vector<std::string> &args, bool render
   for (const std::string &arg : args) {
     const fs::path p = fs::absolute(arg).lexically_normal();
     std::error_code ec;
+    // A path on the command line that does not exist is a typo: nothing is solved. (A
+    // manifest's missing scene is a job that fails.)
+    if (!fs::exists(p, ec)) throw InputError(arg, "", "no such file or folder");
     if (fs::is_directory(p, ec)) {
       if (fs::is_regular_file(p / "manifest.json", ec)) {
         expand_manifest(p / "manifest.json", read_json_file(p / "manifest.json"), render_all, jobs);
@@ -238,8 +241,7 @@ std::vector<Job> expand_inputs(const std::vector<std::string> &args, bool render
     } else if (ext == ".obj") {
       jobs.push_back(scene_job(p, arg, render_all));
     } else {
-      throw InputError(arg, "", fs::exists(p, ec) ? "not a scene (.json, .obj), a manifest or a folder"
-                                                  : "no such file or folder");
+      throw InputError(arg, "", "not a scene (.json, .obj), a manifest or a folder");
     }
   }
   std::map<std::string, const Job *> by_name;

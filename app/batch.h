@@ -25,9 +25,10 @@ struct Job {
   std::string origin;         // where the job came from, for messages: "manifest.json: /scenes/2"
 };
 
-// Expands SCENES... into jobs, in argument order (folders sorted by name). A scene file
-// that is missing or broken still becomes a job, which then fails on its own; a broken
-// manifest, a bad name or two jobs of one name throw InputError.
+// Expands SCENES... into jobs, in argument order (folders sorted by name). A broken scene
+// file, or a manifest's missing one, still becomes a job, which then fails on its own; an
+// argument that does not exist, a broken manifest, a bad name or two jobs of one name
+// throw InputError.
 std::vector<Job> expand_inputs(const std::vector<std::string> &args, bool render_all);
 
 // A file that a scene reads, and its content hash.

@@ -30,6 +30,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -103,7 +104,10 @@ struct Running {
   Clock::time_point term_sent;
   bool term = false, killed = false, timed_out = false, interrupted = false;
   Resolved resolved;
-  std::vector<std::string> argv;
+  std::vector<std::string> argv;    // the running child's command
+  std::vector<std::string> solve_argv;
+  std::size_t renders_done = 0;     // after the solve: one render child per view, in turn
+  bool rendering = false;
 };
 
 std::string utc_now() {
@@ -156,6 +160,13 @@ std::string clean_progress(const std::string &s) {
   return out;
 }
 
+// The seconds of an "ETA 12 s" in a child's progress line; 0 if none.
+double stage_eta(const std::string &stage) {
+  const auto at = stage.find("ETA ");
+  if (at == std::string::npos) return 0;
+  return std::atof(stage.c_str() + at + 4);
+}
+
 std::string format_seconds(double s) {
   char buf[32];
   if (s < 90) std::snprintf(buf, sizeof buf, "%.0f s", s);
@@ -172,7 +183,11 @@ public:
 private:
   void start_next();
   void launch(std::size_t i, Resolved res);
-  void finish(Running &r, int wait_status);
+  void spawn(Running &r, const fs::path &log);
+  void start_render(Running &r);
+  void child_exited(std::unique_ptr<Running> r, int wait_status);
+  void commit(Running &r);
+  void fail(Running &r, const std::string &error, bool keep_log);
   void record(std::size_t i, const std::string &line);
   void read_pty(Running &r);
   void stop_children();
@@ -189,7 +204,7 @@ private:
   std::vector<SceneOutcome> outcomes_;
   std::vector<std::unique_ptr<Running>> running_;
   std::size_t next_ = 0;
-  bool show_progress_ = false, progress_drawn_ = false, render_warned_ = false;
+  bool show_progress_ = false, progress_drawn_ = false;
   Clock::time_point started_, last_draw_;
   std::vector<double> solve_seconds_;  // wall time of the scenes solved in this run
   std::string started_utc_;
@@ -231,8 +246,10 @@ void BatchRun::draw_progress(bool force) {
     mean /= double(solve_seconds_.size());
     const std::size_t pending = outcomes_.size() - done - running_.size();
     double work = double(pending) * mean;
+    // A running scene has the mean left to go, less its time so far, but no less than
+    // its own current stage says (a scene larger than the mean).
     for (const auto &r : running_)
-      work += std::max(0.0, mean - std::chrono::duration<double>(now - r->start).count());
+      work += std::max({0.0, mean - std::chrono::duration<double>(now - r->start).count(), stage_eta(r->stage)});
     const double lanes = double(std::max<std::size_t>(1, std::min<std::size_t>(o_.jobs, pending + running_.size())));
     eta = "ETA " + format_seconds(work / lanes);
   }
@@ -294,9 +311,11 @@ void BatchRun::start_next() {
   const Job &job = jobs_[i];
   SceneOutcome &out = outcomes_[i];
   Resolved res;
+  std::error_code ec;
   try {
     res = resolve(job);
   } catch (const std::exception &e) {
+    fs::remove(outroot_ / (job.name + ".failed.log"), ec);  // an older attempt's
     out.status = "failed";
     out.error = e.what();
     record(i, out.error);
@@ -305,6 +324,7 @@ void BatchRun::start_next() {
   out.inputs_hash = res.inputs_hash;
   json report;
   if (!o_.force && up_to_date(outroot_ / job.name, res.inputs_hash, &report)) {
+    fs::remove(outroot_ / (job.name + ".failed.log"), ec);
     read_report(report, out);
     out.status = "skipped";
     record(i, "up to date (inputs unchanged since its last result)");
@@ -331,16 +351,35 @@ void BatchRun::launch(std::size_t i, Resolved res) {
   const fs::path resolved_file = r->tmp / "scene.resolved.json";
   write_file_atomic(resolved_file.string(), res.scene.dump(1) + "\n");
   r->resolved = std::move(res);
+  r->argv = {exe_, "--threads", std::to_string(threads_per_job())};
+  if (!show_progress_) r->argv.push_back("--quiet");
+  r->argv.insert(r->argv.end(), {"solve", resolved_file.string(), "-o", r->tmp.string()});
+  r->solve_argv = r->argv;
+  r->start = Clock::now();
+  Running &ref = *r;
+  running_.push_back(std::move(r));
+  try {
+    spawn(ref, ref.tmp / "solve.log");
+  } catch (...) {
+    std::unique_ptr<Running> gone = std::move(running_.back());
+    running_.pop_back();
+    fs::remove_all(gone->tmp, ec);
+    throw;
+  }
+  draw_progress(true);
+}
 
-  r->log_fd = ::open((r->tmp / "solve.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-  if (r->log_fd < 0) throw std::runtime_error("cannot create " + (r->tmp / "solve.log").string());
+// Starts r.argv as a child of its own, its output appended to `log`.
+void BatchRun::spawn(Running &r, const fs::path &log) {
+  r.log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (r.log_fd < 0) throw std::runtime_error("cannot create " + log.string());
   int slave = -1;
   if (show_progress_) {
     // The child's stderr is a pseudo-terminal, so that it draws its progress (stage,
     // percentage, ETA), which this loop reads and shows beside the batch's own.
-    r->pty = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+    r.pty = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
     char name[128];
-    if (r->pty >= 0 && grantpt(r->pty) == 0 && unlockpt(r->pty) == 0 && ptsname_r(r->pty, name, sizeof name) == 0)
+    if (r.pty >= 0 && grantpt(r.pty) == 0 && unlockpt(r.pty) == 0 && ptsname_r(r.pty, name, sizeof name) == 0)
       slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
     if (slave >= 0) {
       termios t{};
@@ -348,28 +387,27 @@ void BatchRun::launch(std::size_t i, Resolved res) {
         cfmakeraw(&t);  // no "\n" to "\r\n", so that lines arrive as written
         tcsetattr(slave, TCSANOW, &t);
       }
-      fcntl(r->pty, F_SETFL, fcntl(r->pty, F_GETFL) | O_NONBLOCK);
-    } else if (r->pty >= 0) {
-      ::close(r->pty);
-      r->pty = -1;
+      fcntl(r.pty, F_SETFL, fcntl(r.pty, F_GETFL) | O_NONBLOCK);
+    } else if (r.pty >= 0) {
+      ::close(r.pty);
+      r.pty = -1;
     }
   }
-
-  r->argv = {exe_, "--threads", std::to_string(threads_per_job())};
-  if (r->pty < 0) r->argv.push_back("--quiet");
-  r->argv.insert(r->argv.end(), {"solve", resolved_file.string(), "-o", r->tmp.string()});
   std::vector<char *> argv;
-  for (auto &a : r->argv) argv.push_back(a.data());
+  for (auto &a : r.argv) argv.push_back(a.data());
   argv.push_back(nullptr);
   const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   const pid_t parent = ::getpid();
   const rlim_t mem = o_.memory_limit_gib > 0 ? rlim_t(o_.memory_limit_gib * 1073741824.0) : RLIM_INFINITY;
+  const int log_fd = r.log_fd;
 
   const pid_t pid = ::fork();
   if (pid < 0) {
-    if (slave >= 0) ::close(slave);
-    if (devnull >= 0) ::close(devnull);
-    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+    const int e = errno;
+    for (int fd : {slave, devnull, r.pty, r.log_fd})
+      if (fd >= 0) ::close(fd);
+    r.pty = r.log_fd = -1;
+    throw std::runtime_error(std::string("fork: ") + std::strerror(e));
   }
   if (pid == 0) {
     // The child: its own process group (a terminal's ^C goes to the batch, which decides),
@@ -381,29 +419,28 @@ void BatchRun::launch(std::size_t i, Resolved res) {
 #endif
     struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
-    for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE}) sigaction(s, &dfl, nullptr);
+    for (int sig : {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE}) sigaction(sig, &dfl, nullptr);
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
     if (devnull >= 0) ::dup2(devnull, 0);
-    ::dup2(r->log_fd, 1);
-    ::dup2(slave >= 0 ? slave : r->log_fd, 2);
+    ::dup2(log_fd, 1);
+    ::dup2(slave >= 0 ? slave : log_fd, 2);
     if (mem != RLIM_INFINITY) {
       rlimit rl{mem, mem};
       ::setrlimit(RLIMIT_AS, &rl);
     }
     ::execv(argv[0], argv.data());
-    const char msg[] = "lightwell: error: cannot run the lightwell executable for the solve\n";
+    const char msg[] = "lightwell: error: cannot run the lightwell executable\n";
     if (::write(2, msg, sizeof msg - 1) < 0) _exit(127);
     _exit(127);
   }
   ::setpgid(pid, pid);  // also here, so that a signal right after fork finds the group
   if (slave >= 0) ::close(slave);
   if (devnull >= 0) ::close(devnull);
-  r->pid = pid;
-  r->start = Clock::now();
-  running_.push_back(std::move(r));
-  draw_progress(true);
+  r.pid = pid;
+  r.line.clear();
+  r.stage.clear();
 }
 
 void BatchRun::read_pty(Running &r) {
@@ -454,7 +491,7 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
   if (r.interrupted)
     return std::string("interrupted by ") + signal_name(g_stop_signal) + " before it finished (solved again next time)";
   if (r.timed_out) return "timed out after " + format_seconds(o_.timeout_s) + " (--timeout)";
-  const std::string log = read_file(r.tmp / "solve.log");
+  const std::string log = read_file(r.tmp / (r.rendering ? "render.log" : "solve.log"));
   std::string error, last;
   std::istringstream in(log);
   for (std::string line; std::getline(in, line);) {
@@ -465,7 +502,7 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
   std::string msg;
   if (WIFSIGNALED(st)) {
     const int sig = WTERMSIG(st);
-    msg = "the solve was killed by signal " + std::to_string(sig) + " (" + signal_name(sig) +
+    msg = std::string(r.rendering ? "the render" : "the solve") + " was killed by signal " + std::to_string(sig) + " (" + signal_name(sig) +
           (sig == SIGKILL   ? ": out of memory, or killed from outside"
            : sig == SIGSEGV ? ": a crash"
            : sig == SIGABRT ? ": an abort"
@@ -475,30 +512,22 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
   } else if (!error.empty()) {
     msg = error;
   } else {
-    msg = "the solve exited with status " + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) +
+    msg = std::string(r.rendering ? "the render" : "the solve") + " exited with status " + std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) +
           (last.empty() ? std::string() : ": " + last);
   }
+  if (r.rendering) msg = "render of view \"" + r.resolved.render_views[r.renders_done] + "\": " + msg;
   // Messages about the resolved scene name the scene the user wrote.
   const std::string resolved = (r.tmp / "scene.resolved.json").string();
   const std::string named = job.scene.string() + (job.overrides.empty() ? "" : " (with its overrides)");
   for (std::size_t at; (at = msg.find(resolved)) != std::string::npos;) msg.replace(at, resolved.size(), named);
-  if (o_.memory_limit_gib > 0 &&
-      (msg.find("bad_alloc") != std::string::npos || (WIFSIGNALED(st) && WTERMSIG(st) != SIGTERM)))
+  if (o_.memory_limit_gib > 0 && (msg.find("bad_alloc") != std::string::npos ||
+                                  msg.find("memory") != std::string::npos || WIFSIGNALED(st)))
   {
     char buf[96];
     std::snprintf(buf, sizeof buf, " (the job's memory limit is %g GiB, --memory-limit)", o_.memory_limit_gib);
     msg += buf;
   }
   return msg;
-}
-
-// The render pass hook. `lightwell render` (viewer/include/lightwell/render.h) is not in
-// this build yet; when it lands, render each of `views` from r.tmp/solution.lwb into
-// r.tmp/images/<view>.png here, before the result is committed, and list the images.
-json render_views(const Resolved &res, const fs::path &dir) {
-  json j = {{"views", res.render_views}, {"images", json::array()}};
-  j["note"] = "not rendered: this build of lightwell has no render pass yet (docs/batch.md, Rendering)";
-  return j;
 }
 
 // Puts a finished result in place of OUTROOT/<name>, atomically: an exchange of the two
@@ -521,81 +550,134 @@ void commit_result(const fs::path &tmp, const fs::path &final_dir) {
   fs::remove_all(old, ec);
 }
 
-void BatchRun::finish(Running &r, int st) {
+// The next view of a solved scene, rendered by `lightwell render` (the render pass of
+// lightwell/render.h) from the solution in the unfinished folder: images/<view>.exr
+// (linear radiance, cd/m² per channel) and images/<view>.png (tone-mapped).
+void BatchRun::start_render(Running &r) {
+  const std::string &view = r.resolved.render_views[r.renders_done];
+  fs::create_directories(r.tmp / "images");
+  r.rendering = true;
+  r.argv = {exe_, "--threads", std::to_string(threads_per_job())};
+  if (!show_progress_) r.argv.push_back("--quiet");
+  r.argv.insert(r.argv.end(), {"render", r.tmp.string(), "--view", view, "-o",
+                               (r.tmp / "images" / (view + ".exr")).string(), "-o",
+                               (r.tmp / "images" / (view + ".png")).string()});
+  spawn(r, r.tmp / "render.log");
+  r.stage = "render " + view;
+}
+
+void BatchRun::child_exited(std::unique_ptr<Running> rp, int st) {
+  Running &r = *rp;
   read_pty(r);
   if (r.pty >= 0) ::close(r.pty);
   r.pty = -1;
   if (r.log_fd >= 0) ::close(r.log_fd);
   r.log_fd = -1;
+  // A child that exited 0 is complete, even if a stop request crossed its exit.
+  if (r.timed_out || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+    fail(r, failure_message(r, st), !r.interrupted);
+    return;
+  }
+  try {
+    if (r.rendering) ++r.renders_done;
+    if (r.renders_done < r.resolved.render_views.size() && !g_stop_signal) {
+      start_render(r);
+      running_.push_back(std::move(rp));  // the same job goes on
+      return;
+    }
+    if (r.renders_done < r.resolved.render_views.size()) {
+      r.interrupted = true;
+      fail(r, std::string("interrupted by ") + signal_name(g_stop_signal) + " before its views were rendered", false);
+      return;
+    }
+    commit(r);
+  } catch (const std::exception &e) {
+    fail(r, std::string("the solve finished, but its result could not be completed: ") + e.what(), true);
+  }
+}
+
+void BatchRun::commit(Running &r) {
   const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
   const Job &job = jobs_[r.job];
   SceneOutcome &out = outcomes_[r.job];
   const fs::path final_dir = outroot_ / job.name;
   std::error_code ec;
 
-  // A solve that exited 0 is complete, even if a stop request crossed its exit.
-  if (!r.timed_out && WIFEXITED(st) && WEXITSTATUS(st) == 0) {
-    try {
-      json report = read_json_file(r.tmp / "report.json");
-      read_report(report, out);
-      // The report names the scene it solved: the resolved scene, at its final place.
-      report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
-      write_file_atomic((r.tmp / "report.json").string(), report.dump(2) + "\n");
+  json report = read_json_file(r.tmp / "report.json");
+  SceneOutcome fresh;
+  fresh.name = out.name;
+  fresh.scene = out.scene;
+  fresh.inputs_hash = r.resolved.inputs_hash;
+  read_report(report, fresh);
+  // The report names the scene it solved: the resolved scene, at its final place.
+  report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
+  write_file_atomic((r.tmp / "report.json").string(), report.dump(2) + "\n");
 
-      int solve_count = 1;
-      try {
-        if (fs::exists(final_dir / "inputs.json", ec))
-          solve_count = read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
-      } catch (const std::exception &) {
-      }
-      json files = json::array();
-      for (const auto &f : r.resolved.files)
-        files.push_back({{"path", f.path.string()}, {"relative", f.relative}, {"sha256", f.sha256}, {"bytes", f.bytes}});
-      json inputs = {{"name", job.name},
-                     {"scene", job.scene.string()},
-                     {"scene_name", r.resolved.scene_name},
-                     {"scene_sha256", r.resolved.scene_sha256},
-                     {"origin", job.origin},
-                     {"overrides", job.overrides},
-                     {"files", files},
-                     {"inputs_hash", r.resolved.inputs_hash},
-                     {"solve_count", solve_count},
-                     {"solved_at", utc_now()},
-                     {"wall_seconds", seconds},
-                     {"threads", threads_per_job()},
-                     {"command", r.argv}};
-      if (!r.resolved.render_views.empty() || job.render) {
-        inputs["render"] = render_views(r.resolved, r.tmp);
-        if (!render_warned_) {
-          clear_progress();
-          std::fprintf(stderr, "lightwell: warning: rendering was asked for, but this build has no render pass\n");
-          render_warned_ = true;
-        }
-      }
-      write_file_atomic((r.tmp / "inputs.json").string(), inputs.dump(2) + "\n");
-      commit_result(r.tmp, final_dir);
-      fs::remove(outroot_ / (job.name + ".failed.log"), ec);
-      out.status = "ok";
-      out.error.clear();
-      solve_seconds_.push_back(seconds);
-      char line[256];
-      std::snprintf(line, sizeof line, "%zu patches, %s %lld %s, %.1f s", out.patches, out.method.c_str(),
-                    out.iterations, out.method == "progressive" ? "shots" : "sweeps", out.time_s);
-      record(r.job, line);
-      return;
-    } catch (const std::exception &e) {
-      out = SceneOutcome{out.name, out.scene};
-      out.inputs_hash = r.resolved.inputs_hash;
-      out.status = "failed";
-      out.error = std::string("the solve finished, but its result could not be completed: ") + e.what();
-    }
-  } else {
-    out.status = "failed";
-    out.error = failure_message(r, st);
+  int solve_count = 1;
+  try {
+    if (fs::exists(final_dir / "inputs.json", ec))
+      solve_count = read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
+  } catch (const std::exception &) {
   }
-  if (!r.interrupted) solve_seconds_.push_back(seconds);
-  // Keep the log of a failure beside the results; the half-done folder goes.
-  if (!r.interrupted) fs::rename(r.tmp / "solve.log", outroot_ / (job.name + ".failed.log"), ec);
+  json files = json::array();
+  for (const auto &f : r.resolved.files)
+    files.push_back({{"path", f.path.string()}, {"relative", f.relative}, {"sha256", f.sha256}, {"bytes", f.bytes}});
+  json inputs = {{"name", job.name},
+                 {"scene", job.scene.string()},
+                 {"scene_name", r.resolved.scene_name},
+                 {"scene_sha256", r.resolved.scene_sha256},
+                 {"origin", job.origin},
+                 {"overrides", job.overrides},
+                 {"files", files},
+                 {"inputs_hash", r.resolved.inputs_hash},
+                 {"solve_count", solve_count},
+                 {"solved_at", utc_now()},
+                 {"wall_seconds", seconds},
+                 {"threads", threads_per_job()},
+                 {"command", r.solve_argv}};
+  if (job.render) {
+    json images = json::array();
+    for (const auto &v : r.resolved.render_views) images.push_back({"images/" + v + ".exr", "images/" + v + ".png"});
+    inputs["render"] = {{"views", r.resolved.render_views}, {"images", images}};
+  }
+  write_file_atomic((r.tmp / "inputs.json").string(), inputs.dump(2) + "\n");
+  commit_result(r.tmp, final_dir);
+  fs::remove(outroot_ / (job.name + ".failed.log"), ec);
+  fresh.status = "ok";
+  out = fresh;
+  solve_seconds_.push_back(seconds);
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu patches, %s %lld %s, %.1f s%s", out.patches, out.method.c_str(),
+                out.iterations, out.method == "progressive" ? "shots" : "sweeps", out.time_s,
+                r.resolved.render_views.empty()
+                    ? ""
+                    : (", " + std::to_string(r.resolved.render_views.size()) +
+                       (r.resolved.render_views.size() == 1 ? " view" : " views") + " rendered")
+                          .c_str());
+  record(r.job, line);
+}
+
+void BatchRun::fail(Running &r, const std::string &error, bool keep_log) {
+  const Job &job = jobs_[r.job];
+  SceneOutcome &out = outcomes_[r.job];
+  SceneOutcome fresh;
+  fresh.name = out.name;
+  fresh.scene = out.scene;
+  fresh.inputs_hash = r.resolved.inputs_hash;
+  fresh.status = "failed";
+  fresh.error = error;
+  out = fresh;
+  if (!r.interrupted) solve_seconds_.push_back(std::chrono::duration<double>(Clock::now() - r.start).count());
+  // Keep the logs of a failure beside the results; the unfinished folder goes.
+  std::error_code ec;
+  if (keep_log) {
+    std::string log = read_file(r.tmp / "solve.log");
+    if (fs::exists(r.tmp / "render.log", ec)) log += read_file(r.tmp / "render.log");
+    try {
+      write_file_atomic((outroot_ / (job.name + ".failed.log")).string(), log);
+    } catch (const std::exception &) {
+    }
+  }
   fs::remove_all(r.tmp, ec);
   record(r.job, out.error);
 }
@@ -646,12 +728,16 @@ int BatchRun::run() {
   show_progress_ = !o_.quiet && Progress::enabled();
 
   if (::pipe2(g_wake, O_CLOEXEC | O_NONBLOCK) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  struct sigaction sa {}, old[4];
+  struct sigaction sa {}, old[5];
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // no SA_RESTART: poll() returns at once
-  const int sigs[4] = {SIGTERM, SIGINT, SIGHUP, SIGCHLD};
+  const int sigs[5] = {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE};
   for (int k = 0; k < 4; ++k) sigaction(sigs[k], &sa, &old[k]);
+  // A closed standard output (`lightwell batch ... | head`) must not kill the batch.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigaction(SIGPIPE, &ignore, &old[4]);
   g_stop_signal = 0;
   g_stop_count = 0;
   write_summary_now(false);
@@ -692,7 +778,7 @@ int BatchRun::run() {
       if (it == running_.end()) continue;
       std::unique_ptr<Running> r = std::move(*it);
       running_.erase(it);
-      finish(*r, st);
+      child_exited(std::move(r), st);
     }
     draw_progress(false);
   }
@@ -703,7 +789,7 @@ int BatchRun::run() {
   }
   clear_progress();
   write_summary_now(true);
-  for (int k = 0; k < 4; ++k) sigaction(sigs[k], &old[k], nullptr);
+  for (int k = 0; k < 5; ++k) sigaction(sigs[k], &old[k], nullptr);
   ::close(g_wake[0]);
   ::close(g_wake[1]);
   ::close(lock);

@@ -24,6 +24,8 @@ int main(int argc, char **argv) {
   reg(lw::app::add_mesh_command(app));
   reg(lw::app::add_solve_command(app));
   reg(lw::app::add_batch_command(app));
+  reg(lw::app::add_view_command(app));
+  reg(lw::app::add_render_command(app));
   int threads = 0;
   app.add_option("--threads", threads, "Worker threads (default: all cores); results do not depend on it")
       ->check(CLI::PositiveNumber);

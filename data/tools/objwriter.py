@@ -128,3 +128,38 @@ def rect_with_holes(outer, holes):
         if v < v1:
             rects.append((a, b, v, v1))
     return rects
+
+
+def icosphere(writer, group, material, centre, radius, subdivisions=3):
+    """A sphere of 20 * 4**subdivisions triangles (an icosahedron, each face split into four
+    `subdivisions` times, vertices pushed out to the sphere), every face facing out."""
+    t = (1.0 + 5.0 ** 0.5) / 2.0
+    verts = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+             [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+             (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11),
+             (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+
+    def unit(p):
+        n = dot(p, p) ** 0.5
+        return [c / n for c in p]
+
+    verts = [unit(v) for v in verts]
+    for _ in range(subdivisions):
+        cache = {}
+
+        def midpoint(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                verts.append(unit([(verts[a][k] + verts[b][k]) / 2 for k in range(3)]))
+                cache[key] = len(verts) - 1
+            return cache[key]
+
+        split = []
+        for a, b, c in faces:
+            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+            split += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        faces = split
+    for f in faces:
+        tri = [[centre[k] + radius * verts[i][k] for k in range(3)] for i in f]
+        writer.polygon_away(group, material, tri, centre)

@@ -1,1 +1,7 @@
 # Tests of the lightwell executable's jobs (batch solves).
+
+# `lightwell batch` end to end: the bundled building variants, broken scenes, a killed and
+# resumed batch, an edited OBJ (about a minute on two cores).
+lightwell_test(batch_cli_tests batch_cli_test.cpp)
+target_link_libraries(batch_cli_tests PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(batch_cli_tests lightwell)

@@ -2,3 +2,12 @@
 add_executable(bench_form_factors bench_form_factors.cpp)
 target_link_libraries(bench_form_factors PRIVATE lightwell::solver TBB::tbb lightwell_warnings)
 target_compile_definitions(bench_form_factors PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}")
+
+add_executable(bench_solve bench_solve.cpp)
+target_link_libraries(bench_solve PRIVATE lightwell::solver lightwell_warnings)
+target_compile_definitions(bench_solve PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}")
+
+# Render benchmark: the final pass over the specular Cornell Box against raw Embree rates.
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE lightwell::viewer TBB::tbb lightwell_warnings)
+target_compile_definitions(bench_render PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}")

@@ -72,7 +72,7 @@ const char *false_colour_title(FalseColour f) {
   switch (f) {
     case FalseColour::Illuminance: return "Illuminance (lx)";
     case FalseColour::Luminance: return "Luminance (cd/m\xc2\xb2)";
-    case FalseColour::None: break;
+    case FalseColour::Off: break;
   }
   return "Radiance";
 }

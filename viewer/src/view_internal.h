@@ -4,20 +4,22 @@
 
 #include "lightwell/view.h"
 
+#include <vtkActor.h>
+#include <vtkCallbackCommand.h>
+#include <vtkDoubleArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
+#include <vtkTextActor.h>
+#include <vtkUnsignedCharArray.h>
 
 #include <string>
 #include <vector>
-
-class vtkActor;
-class vtkLookupTable;
-class vtkPolyData;
-class vtkRenderer;
-class vtkScalarBarActor;
-class vtkTextActor;
-class vtkUnsignedCharArray;
 
 namespace lw::viewer {
 
@@ -27,8 +29,14 @@ vtkSmartPointer<vtkPolyData> patch_polydata(const BakedSolution &b);
 // Point colours (8-bit sRGB, one tuple per vertex), named "display_srgb".
 vtkSmartPointer<vtkUnsignedCharArray> colour_array(const std::vector<Srgb8> &colours);
 
-// The name under which ViewerScene keeps the patch colours in the point data.
+// The values at each vertex, for false colour.
+vtkSmartPointer<vtkDoubleArray> value_array(const char *name, const std::vector<double> &values);
+
+// The names of ViewerScene's point arrays: the radiance colours (the active scalars), and
+// the vertex illuminance (lx) and luminance (cd/m²) that false colour maps.
 inline constexpr const char *kColourArray = "display_srgb";
+inline constexpr const char *kLuxArray = "illuminance_lx";
+inline constexpr const char *kCdArray = "luminance_cd_m2";
 
 // Everything drawn: the patches, the grids, the legends and the on-screen text, and the
 // state the keys change. The renderer is attached to a window by the caller.
@@ -78,10 +86,15 @@ public:
   bool help_visible() const;
   void set_navigation_status(const std::string &s);  // e.g. "walk, step 0.01 m"
 
+  // Called before every render: legends keep their size in pixels, and the status line
+  // follows the camera.
+  void layout_legends();
+  void update_status();
+
 private:
   void update_colours();
   void update_legends();
-  void update_status();
+  bool at_view(int i) const;  // the camera is where named view i puts it
 
   BakedSolution baked_;
   std::vector<MeasurementGrid> grids_;
@@ -89,7 +102,7 @@ private:
   std::array<double, 2> range_lux_{0, 1}, range_cd_{0, 1};
   double exposure_ev_ = 0;
   bool auto_exposure_ = true;
-  FalseColour false_colour_ = FalseColour::None;
+  FalseColour false_colour_ = FalseColour::Off;
   bool edges_ = false, grids_visible_ = false, back_faces_ = false, interactive_ = false;
   int view_ = -1;
   double diagonal_m_ = 1;
@@ -98,10 +111,12 @@ private:
 
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkPolyData> patches_;
+  vtkSmartPointer<vtkPolyDataMapper> mapper_;
   vtkSmartPointer<vtkActor> patch_actor_, grid_actor_;
   vtkSmartPointer<vtkLookupTable> lut_lux_, lut_cd_;
   vtkSmartPointer<vtkScalarBarActor> bar_lux_, bar_cd_;
   vtkSmartPointer<vtkTextActor> help_, status_;
+  vtkSmartPointer<vtkCallbackCommand> layout_observer_;
 };
 
 // Mouse and keys: trackball orbit (VTK's), or walk mode with mouse look; both move with

@@ -4,15 +4,18 @@
 
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCoordinate.h>
+#include <vtkDoubleArray.h>
 #include <vtkLookupTable.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkProperty2D.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
 #include <vtkTextActor.h>
@@ -76,11 +79,11 @@ vtkSmartPointer<vtkScalarBarActor> legend(vtkLookupTable *lut, const char *title
   bar->SetLookupTable(lut);
   bar->SetTitle(title);
   bar->SetNumberOfLabels(6);
-  bar->SetLabelFormat("%-#6.3g");
-  bar->SetMaximumWidthInPixels(140);
-  bar->SetBarRatio(0.35);
-  bar->DrawAboveRangeSwatchOn();
-  bar->SetAboveRangeAnnotation("above");
+  bar->SetLabelFormat("%.3g");
+  bar->SetBarRatio(0.25);
+  bar->DrawAboveRangeSwatchOn();  // white, above the ramp: values above the range (docs/viewer.md)
+  bar->SetAboveRangeAnnotation("");
+  bar->DrawAnnotationsOff();
   bar->DrawBackgroundOn();
   bar->GetBackgroundProperty()->SetColor(0.0, 0.0, 0.0);
   bar->GetBackgroundProperty()->SetOpacity(0.55);
@@ -92,15 +95,21 @@ vtkSmartPointer<vtkScalarBarActor> legend(vtkLookupTable *lut, const char *title
     t->ItalicOff();
     t->SetFontSize(14);
   }
-  bar->UnconstrainedFontSizeOn();
+  bar->GetTitleTextProperty()->SetFontSize(15);
+  bar->UnconstrainedFontSizeOn();  // fixed point sizes: legible at any window size
   bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  bar->SetWidth(0.13);
-  bar->SetHeight(0.8);
   return bar;
 }
 
-void place_legend(vtkScalarBarActor *bar, bool left) {
-  bar->GetPositionCoordinate()->SetValue(left ? 0.01 : 0.86, 0.1);
+// A legend 150 pixels wide (its title's width at 15 points), 80% of the height, at the
+// left or right edge of a viewport of w × h pixels.
+void place_legend(vtkScalarBarActor *bar, bool left, int w, int h) {
+  w = std::max(w, 1);
+  h = std::max(h, 1);
+  const double width = std::min(150.0 / w, 0.45), margin = std::min(10.0 / w, 0.02);
+  bar->GetPositionCoordinate()->SetValue(left ? margin : 1 - width - margin, 0.1);
+  bar->SetWidth(width);
+  bar->SetHeight(0.8);
 }
 
 vtkSmartPointer<vtkTextActor> text_actor(double x, double y, bool top) {
@@ -145,6 +154,14 @@ vtkSmartPointer<vtkPolyData> patch_polydata(const BakedSolution &b) {
   return poly;
 }
 
+vtkSmartPointer<vtkDoubleArray> value_array(const char *name, const std::vector<double> &values) {
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfValues(vtkIdType(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) a->SetValue(vtkIdType(i), values[i]);
+  return a;
+}
+
 vtkSmartPointer<vtkUnsignedCharArray> colour_array(const std::vector<Srgb8> &colours) {
   auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
   a->SetName(kColourArray);
@@ -179,6 +196,9 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
   range_cd_ = false_colour_range(baked_, FalseColour::Luminance, vertex_cd_);
   if (options.range) (options.false_colour == FalseColour::Luminance ? range_cd_ : range_lux_) = *options.range;
 
+  lut_lux_ = ramp_table(range_lux_);
+  lut_cd_ = ramp_table(range_cd_);
+
   renderer_ = vtkSmartPointer<vtkRenderer>::New();
   renderer_->SetBackground(0, 0, 0);  // the void emits nothing
   renderer_->AutomaticLightCreationOff();
@@ -187,13 +207,17 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
   // pixels are the colours computed here (Gouraud-interpolated between vertices).
   patches_ = patch_polydata(baked_);
   patches_->GetPointData()->SetScalars(colour_array(vertex_display_colours(baked_, 0)));
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(patches_);
-  mapper->ScalarVisibilityOn();
-  mapper->SetScalarModeToUsePointData();
-  mapper->SetColorModeToDirectScalars();
+  // False colour maps the values themselves, interpolated across each patch before the
+  // ramp is looked up (a texture), so that the colours between two vertices are the
+  // ramp's, not a blend of its two ends.
+  patches_->GetPointData()->AddArray(value_array(kLuxArray, vertex_lux_));
+  patches_->GetPointData()->AddArray(value_array(kCdArray, vertex_cd_));
+  mapper_ = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper_->SetInputData(patches_);
+  mapper_->ScalarVisibilityOn();
+  mapper_->SetScalarModeToUsePointFieldData();
   patch_actor_ = vtkSmartPointer<vtkActor>::New();
-  patch_actor_->SetMapper(mapper);
+  patch_actor_->SetMapper(mapper_);
   vtkProperty *prop = patch_actor_->GetProperty();
   prop->LightingOff();
   prop->SetAmbient(1);
@@ -215,7 +239,7 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
         const Vec3 p = g.position_m[i] + lift * g.normal[i];
         const vtkIdType id = pts->InsertNextPoint(p.x(), p.y(), p.z());
         verts->InsertNextCell(1, &id);
-        colours.push_back(false_colour(g.e_lx[i], range_lux_[0], range_lux_[1]));
+        colours.push_back(lw::false_colour(g.e_lx[i], range_lux_[0], range_lux_[1]));
       }
     vtkNew<vtkPolyData> poly;
     poly->SetPoints(pts);
@@ -234,12 +258,21 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
     renderer_->AddActor(grid_actor_);
   }
 
-  lut_lux_ = ramp_table(range_lux_);
-  lut_cd_ = ramp_table(range_cd_);
+
   bar_lux_ = legend(lut_lux_, false_colour_title(FalseColour::Illuminance));
   bar_cd_ = legend(lut_cd_, false_colour_title(FalseColour::Luminance));
   renderer_->AddViewProp(bar_lux_);
   renderer_->AddViewProp(bar_cd_);
+  // The legends keep their size in pixels: laid out again before every render.
+  layout_observer_ = vtkSmartPointer<vtkCallbackCommand>::New();
+  layout_observer_->SetClientData(this);
+  layout_observer_->SetCallback(
+      [](vtkObject *, unsigned long, void *self, void *) {
+        auto *scene = static_cast<ViewerScene *>(self);
+        scene->layout_legends();
+        scene->update_status();  // the camera may have moved since the last key
+      });
+  renderer_->AddObserver(vtkCommand::StartEvent, layout_observer_);
 
   help_ = text_actor(0.01, 0.99, true);
   help_->SetInput(kHelp);
@@ -284,7 +317,7 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
   }
 }
 
-ViewerScene::~ViewerScene() = default;
+ViewerScene::~ViewerScene() { renderer_->RemoveObserver(layout_observer_); }
 
 void ViewerScene::set_exposure(double ev) {
   auto_exposure_ = false;
@@ -304,9 +337,9 @@ void ViewerScene::set_false_colour(FalseColour f) {
 }
 
 void ViewerScene::cycle_false_colour() {
-  set_false_colour(false_colour_ == FalseColour::None          ? FalseColour::Illuminance
+  set_false_colour(false_colour_ == FalseColour::Off          ? FalseColour::Illuminance
                    : false_colour_ == FalseColour::Illuminance ? FalseColour::Luminance
-                                                               : FalseColour::None);
+                                                               : FalseColour::Off);
 }
 
 std::array<double, 2> ViewerScene::range(FalseColour f) const {
@@ -348,6 +381,15 @@ void ViewerScene::go_to_view(int i) {
   update_status();
 }
 
+bool ViewerScene::at_view(int i) const {
+  const View &v = baked_.views[std::size_t(i)];
+  vtkCamera *cam = renderer_->GetActiveCamera();
+  const double tol = 1e-9 * diagonal_m_;
+  auto same = [&](const double *p, const Vec3 &q) { return (Vec3(p[0], p[1], p[2]) - q).norm() <= tol; };
+  return same(cam->GetPosition(), v.eye_m) && same(cam->GetFocalPoint(), v.look_at_m) &&
+         std::abs(cam->GetViewAngle() - v.vfov_deg) < 1e-9;
+}
+
 void ViewerScene::fit_camera() {
   // From above one corner, in front: for a y-up scene like the Cornell Box, from +x, +y, −z.
   const Vec3 r = std::abs(up_.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitZ();
@@ -382,19 +424,20 @@ void ViewerScene::set_navigation_status(const std::string &s) {
 }
 
 void ViewerScene::update_colours() {
-  auto *a = vtkUnsignedCharArray::SafeDownCast(patches_->GetPointData()->GetArray(kColourArray));
-  switch (false_colour_) {
-    case FalseColour::None: fill(a, vertex_display_colours(baked_, exposure_ev_)); break;
-    case FalseColour::Illuminance:
-    case FalseColour::Luminance: {
-      const auto &values = false_colour_ == FalseColour::Illuminance ? vertex_lux_ : vertex_cd_;
-      const auto r = range(false_colour_);
-      std::vector<Srgb8> c;
-      c.reserve(values.size());
-      for (double v : values) c.push_back(false_colour(v, r[0], r[1]));
-      fill(a, c);
-      break;
-    }
+  if (false_colour_ == FalseColour::Off) {
+    // Radiance: the bytes computed here, drawn as they are.
+    fill(vtkUnsignedCharArray::SafeDownCast(patches_->GetPointData()->GetArray(kColourArray)),
+         vertex_display_colours(baked_, exposure_ev_));
+    mapper_->SelectColorArray(kColourArray);
+    mapper_->SetColorModeToDirectScalars();
+    mapper_->InterpolateScalarsBeforeMappingOff();
+  } else {
+    const bool lux = false_colour_ == FalseColour::Illuminance;
+    mapper_->SelectColorArray(lux ? kLuxArray : kCdArray);
+    mapper_->SetLookupTable(lux ? lut_lux_ : lut_cd_);
+    mapper_->UseLookupTableScalarRangeOn();
+    mapper_->SetColorModeToMapScalars();
+    mapper_->InterpolateScalarsBeforeMappingOn();
   }
   patches_->Modified();
   update_legends();
@@ -406,18 +449,25 @@ void ViewerScene::update_legends() {
   const bool cd = false_colour_ == FalseColour::Luminance;
   bar_lux_->SetVisibility(lux);
   bar_cd_->SetVisibility(cd);
-  place_legend(bar_cd_, false);
-  place_legend(bar_lux_, cd);  // both shown: the grids' legend moves to the left
+  layout_legends();
+}
+
+void ViewerScene::layout_legends() {
+  const int *size = renderer_->GetSize();  // pixels; 0 × 0 before a window holds it
+  const bool cd = false_colour_ == FalseColour::Luminance;
+  place_legend(bar_cd_, false, size[0], size[1]);
+  place_legend(bar_lux_, cd, size[0], size[1]);  // both shown: the grids' legend moves to the left
 }
 
 void ViewerScene::update_status() {
   if (!status_ || !interactive_) return;
   char ev[64];
   std::snprintf(ev, sizeof ev, "EV %+.1f%s", exposure_ev_, auto_exposure_ ? " (auto)" : "");
-  std::string s = baked_.scene_name + " | " +
-                  (view_ >= 0 ? "view " + baked_.views[std::size_t(view_)].name : std::string("whole scene")) +
+  std::string where = "free camera";
+  if (view_ >= 0 && at_view(view_)) where = "view " + baked_.views[std::size_t(view_)].name;
+  std::string s = baked_.scene_name + " | " + where +
                   " | " +
-                  (false_colour_ == FalseColour::None ? std::string("radiance, ") + ev
+                  (false_colour_ == FalseColour::Off ? std::string("radiance, ") + ev
                                                       : std::string(false_colour_title(false_colour_))) +
                   (edges_ ? " | edges" : "") + (grids_visible_ ? " | grids" : "") +
                   (back_faces_ ? " | back faces" : "") + (navigation_.empty() ? "" : " | " + navigation_) +

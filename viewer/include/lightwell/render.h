@@ -103,9 +103,12 @@ struct RenderSettings {
   int max_depth = 5;          // ray-tree depth: the primary ray is depth 1
   double min_weight = 0.05;   // a branch whose accumulated weight (max channel) falls below stops
   // Highlights of emitter patches: light samples per emitter patch and samples of the
-  // highlight lobe per shading point, combined by multiple importance sampling.
+  // highlight lobe per shading point, combined by multiple importance sampling (power heuristic).
   int emitter_samples = 4;
   int lobe_samples = 4;
+  // Specular faces of one surface that meet at a small angle (a meshed sphere) reflect and
+  // refract about normals interpolated across them, as the curved surface would.
+  bool smooth_normals = true;
   Rgb background{0, 0, 0};    // radiance of a miss (cd/m²)
   bool illuminance = false;   // also the illuminance (lx) at the first diffuse hit
   int tile_size = 16;         // pixels; results do not depend on it
@@ -116,7 +119,8 @@ struct RenderStats {
   std::uint64_t samples = 0;        // camera samples (primary rays)
   std::uint64_t secondary_rays = 0; // reflection, refraction and highlight-lobe rays (closest hit)
   std::uint64_t shadow_rays = 0;    // occlusion rays (highlights, final gather)
-  double seconds = 0;
+  double seconds = 0;          // the pixel loop (s)
+  double prepare_seconds = 0;  // one-off set-up for this render: final gather's split, smoothing (s)
   std::uint64_t rays() const { return samples + secondary_rays + shadow_rays; }
 };
 
@@ -133,7 +137,9 @@ struct RenderResult {
 // is the same for any thread count and tile size.
 class Renderer {
 public:
-  explicit Renderer(BakedSolution baked);
+  // `solve_form_factors`: the form-factor settings of the solve that made `baked` (seed,
+  // rays per pair), so that final gather subtracts the very direct light the solve added.
+  explicit Renderer(BakedSolution baked, FormFactorSettings solve_form_factors = {});
   ~Renderer();
   Renderer(const Renderer &) = delete;
   Renderer &operator=(const Renderer &) = delete;
@@ -148,7 +154,7 @@ public:
   Rgb radiance(const Vec3 &origin, const Vec3 &dir, const RenderSettings &settings,
                std::uint64_t sample_id = 0) const;
 
-  // The dominant path of one ray through specular surfaces, for tests and diagnostics: at
+  // The dominant path of one ray through specular surfaces (smooth normals), for tests: at
   // each hit it follows the refracted ray where there is one (else the reflected one) and
   // stops at the first surface with neither, at a miss, or after max_depth hits.
   struct PathVertex {
@@ -178,8 +184,9 @@ using ImageAttributes = std::map<std::string, std::string>;
 // Writes float pixels to an OpenEXR file (linear, zip-compressed), atomically (a temporary
 // file beside it, then a rename). Attributes go into the header as strings.
 void write_exr(const std::string &path, const Image &image, const ImageAttributes &attributes = {});
-// Reads any image OpenImageIO reads, as float. Throws InputError.
-Image read_image(const std::string &path);
+// Reads any image OpenImageIO reads, as float, and its header's string attributes if asked.
+// Throws InputError.
+Image read_image(const std::string &path, ImageAttributes *attributes = nullptr);
 
 // The log-average (geometric mean) luminance of an RGB radiance image (cd/m²) over the
 // pixels that are not black; 0 if all are.
@@ -191,13 +198,15 @@ double ev100_for_luminance(double luminance_cd_m2);
 // to white), clipped, then the sRGB transfer curve. Returns RGB in [0, 1].
 Image tone_map(const Image &radiance, double ev100);
 
-// A false-colour scale: bands between 1-2-5 steps on a log scale, lo to hi.
+// A false-colour scale: bands between the steps 1, 1.5, 2, 3, 5, 7 of each decade (a log
+// scale), lo to hi.
 struct FalseColorScale {
   std::string unit;                // "cd/m2" or "lx"
   std::vector<double> bounds;      // band edges, ascending: bounds.size() − 1 bands
 };
-// The scale for a one-channel image of values: hi is the 1-2-5 step at or above the 99th
-// percentile of its non-zero values, lo = hi / 1000 (three decades).
+// The scale for a one-channel image of values: hi is the step at or above the 99th
+// percentile of its non-zero values, lo the step at or below the 1st, kept within one to
+// three decades below hi.
 FalseColorScale false_color_scale(const Image &values, const std::string &unit);
 // The false-colour picture of a one-channel image, with a legend strip below it (the band
 // colours and their edges in numbers, and the unit). RGB in [0, 1], sRGB-encoded.

@@ -43,7 +43,7 @@ double auto_exposure_ev(const BakedSolution &b);
 
 // --- False colour ---
 
-enum class FalseColour { None, Illuminance, Luminance };
+enum class FalseColour { Off, Illuminance, Luminance };  // not "None": X11 defines that
 const char *false_colour_title(FalseColour f);  // the legend's title, with its unit
 
 // Illuminance at each vertex (lx, photometric Y): the area-weighted mean of the incident
@@ -84,7 +84,7 @@ struct ViewOptions {
   std::string outdir;              // holds solution.lwb and grids/
   std::string screenshot;          // PNG to write offscreen; empty: an interactive window
   std::string view;                // named view to start at; empty: the first, else the whole scene
-  FalseColour false_colour = FalseColour::None;
+  FalseColour false_colour = FalseColour::Off;
   std::optional<std::array<double, 2>> range;  // false-colour range; default false_colour_range
   int width = 0, height = 0;       // 0: the view's size, else 1024 × 768
   std::optional<double> exposure_ev;  // nullopt: automatic
@@ -92,12 +92,11 @@ struct ViewOptions {
   bool grids = false;              // draw the measurement grids
 };
 
-// Whether an X display can be opened; if not, `why` says what was tried.
-bool display_available(std::string *why = nullptr);
-
-// Opens the viewer, or writes the screenshot. Throws InputError for a missing or bad
-// solution, grid file or view name, and std::runtime_error when there is no display or
-// OpenGL cannot be used (never aborts: the display is checked before VTK opens it).
+// Opens the viewer, or writes the screenshot. Both need an X display with GLX (Debian's
+// VTK has no EGL or OSMesa): $DISPLAY, or for a screenshot without one a private Xvfb that
+// lives as long as the call (not if $LIGHTWELL_NO_XVFB is set). Throws InputError for a
+// missing or bad solution, grid file or view name, and std::runtime_error when there is no
+// display or no OpenGL; it never aborts: the display is checked before VTK opens it.
 void run_viewer(const ViewOptions &options);
 
 }  // namespace lw
