@@ -177,6 +177,15 @@ def main():
             err = px.std(axis=0, ddof=1) / np.sqrt(px.shape[0]) if px.shape[0] > 1 else mean * 0
             entry["mean_radiance_cd_m2"] = [float(v) for v in mean]
             entry["stderr_cd_m2"] = [float(v) for v in err]
+            # The Monte Carlo noise alone: half the mean squared difference of horizontally
+            # adjacent pixels of the surface estimates the per-pixel noise variance (the smooth
+            # variation across the surface cancels), and the mean's noise is that over √n.
+            pair = (mask[:, :-1] == k) & (mask[:, 1:] == k)
+            d = (img[:, 1:] - img[:, :-1])[pair]
+            if d.shape[0] > 1:
+                noise = np.sqrt(0.5 * (d ** 2).mean(axis=0)) / np.sqrt(px.shape[0])
+                entry["mc_noise_cd_m2"] = [float(v) for v in noise]
+                entry["mc_noise_relative"] = float((noise / np.maximum(mean, 1e-30)).max())
             entry["mean_luminance_cd_m2"] = float(0.2126 * mean[0] + 0.7152 * mean[1] + 0.0722 * mean[2])
         result["surfaces"].append(entry)
     with open(os.path.join(OUT, "reference.json"), "w") as f:
@@ -186,7 +195,8 @@ def main():
     mi.Bitmap(img64.astype(np.float32)).write(os.path.join(OUT, "radiance64.exr"))
     print("wrote %s in %.0f s" % (OUT, t_all))
     for e in result["surfaces"]:
-        print("%-20s %6d px  L = %s" % (e["name"], e["pixels"], e.get("mean_luminance_cd_m2")))
+        print("%-20s %6d px  L = %s  noise %s" % (e["name"], e["pixels"], e.get("mean_luminance_cd_m2"),
+                                                  e.get("mc_noise_relative")))
 
 
 if __name__ == "__main__":

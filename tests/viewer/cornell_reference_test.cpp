@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <fstream>
 
 namespace lw {
 namespace {
@@ -23,6 +24,21 @@ TEST(CornellReference, ReferenceLightMatchesTheSceneEmitter) {
   for (std::size_t s = 0; s < ref.names.size(); ++s)
     if (ref.names[s] == "light")
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(ref.mean[s][c] / emitted[c], 1.0, 0.01) << c;
+}
+
+TEST(CornellReference, ReferenceNoiseIsWellUnderOnePercent) {
+  // The reference's Monte Carlo noise on every compared surface mean (estimated by its
+  // script from adjacent-pixel differences) must be small beside the 3 % and 5 % tolerances.
+  std::ifstream in(kRef + "/reference.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  int checked = 0;
+  for (const auto &s : j["surfaces"]) {
+    if (s["pixels"].get<int>() < 100) continue;
+    ASSERT_TRUE(s.contains("mc_noise_relative")) << s["name"];
+    EXPECT_LT(s["mc_noise_relative"].get<double>(), 0.005) << s["name"];
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
 }
 
 TEST(CornellReference, PerSurfaceRadianceAndConvergence) {
