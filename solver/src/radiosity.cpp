@@ -53,6 +53,17 @@ struct Channels {
   }
 };
 
+// g = Σ_j F_ij B_j for one row of F, per channel, accumulated in double.
+inline void gather(const float *row, const Channels &B, std::size_t n, double g[3]) {
+  g[0] = g[1] = g[2] = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double f = row[j];
+    g[0] += f * B.c[0][j];
+    g[1] += f * B.c[1][j];
+    g[2] += f * B.c[2][j];
+  }
+}
+
 struct System {
   std::size_t n = 0;
   std::vector<double> area;   // m²
@@ -65,13 +76,8 @@ double relative_residual(const System &s, const std::vector<float> &F, const Cha
   std::vector<double> res(s.n * 3), flux(s.n * 3);
   tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
     const float *row = F.data() + i * s.n;
-    double g[3] = {0, 0, 0};
-    for (std::size_t j = 0; j < s.n; ++j) {
-      const double f = row[j];
-      g[0] += f * B.c[0][j];
-      g[1] += f * B.c[1][j];
-      g[2] += f * B.c[2][j];
-    }
+    double g[3];
+    gather(row, B, s.n, g);
     for (int k = 0; k < 3; ++k) {
       res[3 * i + k] = s.area[i] * std::abs(s.e0.c[k][i] + s.rho.c[k][i] * g[k] - B.c[k][i]);
       flux[3 * i + k] = s.area[i] * std::abs(B.c[k][i]);
@@ -98,13 +104,8 @@ void gather_sweeps(const System &s, const std::vector<float> &F, bool jacobi, co
     if (jacobi) {
       tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
         const float *row = F.data() + i * s.n;
-        double g[3] = {0, 0, 0};
-        for (std::size_t j = 0; j < s.n; ++j) {
-          const double f = row[j];
-          g[0] += f * B.c[0][j];
-          g[1] += f * B.c[1][j];
-          g[2] += f * B.c[2][j];
-        }
+        double g[3];
+        gather(row, B, s.n, g);
         for (int k = 0; k < 3; ++k) next.c[k][i] = s.e0.c[k][i] + s.rho.c[k][i] * g[k];
       });
       std::swap(B, next);
@@ -112,13 +113,8 @@ void gather_sweeps(const System &s, const std::vector<float> &F, bool jacobi, co
       // Gauss-Seidel is sequential in i by nature; each row's dot product is the work.
       for (std::size_t i = 0; i < s.n; ++i) {
         const float *row = F.data() + i * s.n;
-        double g[3] = {0, 0, 0};
-        for (std::size_t j = 0; j < s.n; ++j) {
-          const double f = row[j];
-          g[0] += f * B.c[0][j];
-          g[1] += f * B.c[1][j];
-          g[2] += f * B.c[2][j];
-        }
+        double g[3];
+        gather(row, B, s.n, g);
         for (int k = 0; k < 3; ++k) B.c[k][i] = s.e0.c[k][i] + s.rho.c[k][i] * g[k];
       }
     }
@@ -154,13 +150,8 @@ Channels gather_irradiance(const System &s, const std::vector<float> &F, const C
   Channels H(s.n);
   tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
     const float *row = F.data() + i * s.n;
-    double g[3] = {0, 0, 0};
-    for (std::size_t j = 0; j < s.n; ++j) {
-      const double f = row[j];
-      g[0] += f * B.c[0][j];
-      g[1] += f * B.c[1][j];
-      g[2] += f * B.c[2][j];
-    }
+    double g[3];
+    gather(row, B, s.n, g);
     for (int k = 0; k < 3; ++k) H.c[k][i] = g[k];
   });
   return H;

@@ -18,31 +18,9 @@ using test::material;
 using test::quad;
 using test::surface;
 using test::tc53_room;
-
-struct Solved {
-  Scene scene;
-  PatchMesh mesh;
-  std::unique_ptr<RayEngine> rays;
-  RadiositySolution sol;
-};
-
-Solved solve(Scene scene, SolveSettings st) {
-  Solved s;
-  s.scene = std::move(scene);
-  s.mesh = mesh_scene(s.scene);
-  s.rays = std::make_unique<RayEngine>(s.mesh);
-  s.sol = solve_radiosity(s.scene, s.mesh, *s.rays, st);
-  return s;
-}
-
-SolveSettings settings(SolveMethod m, double tol = 1e-6) {
-  SolveSettings st;
-  st.method = m;
-  st.tolerance = tol;
-  st.progressive_tolerance = tol;
-  st.max_iterations = 100000;
-  return st;
-}
+using test::settings;
+using test::solve;
+using test::Solved;
 
 // ---------------------------------------------------------------------------------------
 // Furnace: a closed box of uniform emission E and reflectance ρ has B = E / (1 − ρ) on

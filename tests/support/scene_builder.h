@@ -1,7 +1,9 @@
 // Test scenes built in code: boxes and rectangles with named surfaces and materials.
 #pragma once
 
-#include "lightwell/scene.h"
+#include "lightwell/radiosity.h"
+
+#include <memory>
 
 #include <algorithm>
 #include <cmath>
@@ -77,6 +79,32 @@ inline Scene tc53_room() {
   s.input_area_m2 = 0;
   for (const auto &t : s.triangles) s.input_area_m2 += (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm() / 2;
   return s;
+}
+
+// A scene solved, with what its solution refers to.
+struct Solved {
+  Scene scene;
+  PatchMesh mesh;
+  std::unique_ptr<RayEngine> rays;
+  RadiositySolution sol;
+};
+
+inline Solved solve(Scene scene, const SolveSettings &st) {
+  Solved s;
+  s.scene = std::move(scene);
+  s.mesh = mesh_scene(s.scene);
+  s.rays = std::make_unique<RayEngine>(s.mesh);
+  s.sol = solve_radiosity(s.scene, s.mesh, *s.rays, st);
+  return s;
+}
+
+inline SolveSettings settings(SolveMethod m, double tol = 1e-6) {
+  SolveSettings st;
+  st.method = m;
+  st.tolerance = tol;
+  st.progressive_tolerance = tol;
+  st.max_iterations = 100000;
+  return st;
 }
 
 }  // namespace lw::test

@@ -109,30 +109,9 @@ void form_factors() {
 
 // ---- the solve ---------------------------------------------------------------------------
 
-SolveSettings settings(SolveMethod m, double tol) {
-  SolveSettings st;
-  st.method = m;
-  st.tolerance = tol;
-  st.progressive_tolerance = tol;
-  st.max_iterations = 100000;
-  return st;
-}
-
-struct Solved {
-  Scene scene;
-  PatchMesh mesh;
-  std::unique_ptr<RayEngine> rays;
-  RadiositySolution sol;
-};
-
-Solved solve(Scene s, const SolveSettings &st) {
-  Solved r;
-  r.scene = std::move(s);
-  r.mesh = mesh_scene(r.scene);
-  r.rays = std::make_unique<RayEngine>(r.mesh);
-  r.sol = solve_radiosity(r.scene, r.mesh, *r.rays, st);
-  return r;
-}
+using test::settings;
+using test::solve;
+using test::Solved;
 
 void furnace() {
   for (SolveMethod m : {SolveMethod::GaussSeidel, SolveMethod::Jacobi, SolveMethod::Progressive, SolveMethod::Direct})

@@ -27,15 +27,19 @@ TEST(CornellReference, ReferenceLightMatchesTheSceneEmitter) {
 }
 
 TEST(CornellReference, ReferenceNoiseIsWellUnderOnePercent) {
-  // The reference's Monte Carlo noise on every compared surface mean (estimated by its
-  // script from adjacent-pixel differences) must be small beside the 3 % and 5 % tolerances.
+  // The reference's Monte Carlo noise on every compared surface's mean luminance (per
+  // channel, estimated by its script from adjacent-pixel differences; summed with the Y
+  // weights, an upper bound whatever the channels' correlation) must be small beside the
+  // 3 % and 5 % tolerances.
   std::ifstream in(kRef + "/reference.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   int checked = 0;
   for (const auto &s : j["surfaces"]) {
     if (s["pixels"].get<int>() < 100) continue;
-    ASSERT_TRUE(s.contains("mc_noise_relative")) << s["name"];
-    EXPECT_LT(s["mc_noise_relative"].get<double>(), 0.005) << s["name"];
+    ASSERT_TRUE(s.contains("mc_noise_cd_m2")) << s["name"];
+    const auto &n = s["mc_noise_cd_m2"];
+    const double noise_y = 0.2126 * n[0].get<double>() + 0.7152 * n[1].get<double>() + 0.0722 * n[2].get<double>();
+    EXPECT_LT(noise_y / s["mean_luminance_cd_m2"].get<double>(), 0.005) << s["name"];
     ++checked;
   }
   EXPECT_GE(checked, 10);
