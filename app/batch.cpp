@@ -33,18 +33,6 @@ std::string read_text(const fs::path &path, const char *what) {
   return ss.str();
 }
 
-std::string line_col(const std::string &text, std::size_t byte) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
 
 json parse_json(const std::string &text, const std::string &file) {
   try {
@@ -52,7 +40,7 @@ json parse_json(const std::string &text, const std::string &file) {
   } catch (const json::parse_error &e) {
     std::string msg = e.what();
     const auto colon = msg.find(": ", msg.find("parse error"));
-    throw InputError(file, line_col(text, e.byte > 0 ? e.byte - 1 : 0),
+    throw InputError(file, text_position(text, e.byte > 0 ? e.byte - 1 : 0),
                      "malformed JSON: " + (colon == std::string::npos ? msg : msg.substr(colon + 2)));
   } catch (const json::exception &e) {
     throw InputError(file, "", std::string("malformed JSON: ") + e.what());

@@ -35,6 +35,19 @@ double PointLight::intensity_towards_cd(const Vec3 &dir) const {
   return 0;
 }
 
+std::string text_position(const std::string &text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
 int Scene::find_material(const std::string &name) const {
   for (std::size_t i = 0; i < materials.size(); ++i)
     if (materials[i].name == name) return int(i);
@@ -51,19 +64,6 @@ std::string read_text(const fs::path &path) {
   return ss.str();
 }
 
-// nlohmann reports a byte offset; turn it into "line L, column C".
-std::string line_col(const std::string &text, std::size_t byte) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
 
 Rgb normalise_to_y1(const JsonNode &n) {
   Rgb c = n.rgb();
@@ -335,7 +335,7 @@ nlohmann::json parse_json(const std::string &text, const std::string &file) {
     std::string msg = e.what();
     const auto colon = msg.find(": ", msg.find("parse error"));
     const std::string what = colon == std::string::npos ? msg : msg.substr(colon + 2);
-    throw InputError(file, line_col(text, e.byte > 0 ? e.byte - 1 : 0), "malformed JSON: " + what);
+    throw InputError(file, text_position(text, e.byte > 0 ? e.byte - 1 : 0), "malformed JSON: " + what);
   } catch (const nlohmann::json::exception &e) {
     // A number too large for a double (1e999) is out_of_range.406, which carries no offset:
     // find the literal it quotes.
@@ -343,7 +343,7 @@ nlohmann::json parse_json(const std::string &text, const std::string &file) {
     const auto q0 = msg.find('\''), q1 = q0 == std::string::npos ? q0 : msg.find('\'', q0 + 1);
     if (q1 != std::string::npos) {
       const auto at = text.find(msg.substr(q0 + 1, q1 - q0 - 1));
-      if (at != std::string::npos) where = line_col(text, at);
+      if (at != std::string::npos) where = text_position(text, at);
     }
     const auto b = msg.find("] ");
     throw InputError(file, where,

@@ -6,7 +6,7 @@
 
 #include "lightwell/progress.h"
 #include "occluders.h"
-#include "sampling.h"
+#include "lightwell/sampling.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>

@@ -3,7 +3,7 @@
 #include "lightwell/radiosity.h"
 
 #include "lightwell/progress.h"
-#include "sampling.h"
+#include "lightwell/sampling.h"
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>

@@ -1,7 +1,7 @@
 // Hull patches, occluders and the capsule test (occluders.h).
 #include "occluders.h"
 
-#include "sampling.h"
+#include "lightwell/sampling.h"
 
 #include <tbb/parallel_for.h>
 

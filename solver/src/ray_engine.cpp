@@ -1,7 +1,7 @@
 // The one wrapper around Embree 3: device, scene and every ray the solver casts.
 #include "lightwell/form_factors.h"
 
-#include "sampling.h"
+#include "lightwell/sampling.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>

@@ -135,6 +135,10 @@ struct Scene {
   int find_material(const std::string &name) const;  // -1 if absent
 };
 
+// "line L, column C" of byte offset `byte` in `text` (both counted from 1), for messages
+// about a parser's error offsets.
+std::string text_position(const std::string &text, std::size_t byte);
+
 // Reads a scene file (.json), or a bare .obj with its MTL as a scene. Throws InputError.
 Scene load_scene(const std::filesystem::path &path);
 

@@ -1,6 +1,7 @@
-// Deterministic sampling for the solver: counter-based hashes and stratified points on
-// triangles. Every sample position is a pure function of (ids, seed), never of the thread
-// that asks, so results are bit-identical for any thread count.
+// lightwell — deterministic sampling, shared by the solver and the render pass:
+// counter-based hashes, a splitmix64 stream, and stratified points on squares and triangles.
+// Every sample position is a pure function of (ids, seed), never of the thread that asks,
+// so results are bit-identical for any thread count. Header-only, in lw::detail.
 #pragma once
 
 #include "lightwell/scene.h"
@@ -19,9 +20,12 @@ inline std::uint64_t mix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
+// Hash of an ordered pair (a, b).
+inline std::uint64_t hash2(std::uint64_t a, std::uint64_t b) { return mix64(mix64(a) ^ (b + 0x632be59bd9b4e019ull)); }
+
 // Hash of an ordered tuple (a, b, c): the seed of one pair's sample pattern.
 inline std::uint64_t hash3(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  return mix64(mix64(mix64(a) ^ (b + 0x632be59bd9b4e019ull)) ^ (c + 0x85157af5ull));
+  return mix64(hash2(a, b) ^ (c + 0x85157af5ull));
 }
 
 // A splitmix64 stream: cheap, and good enough for jitter.
@@ -50,6 +54,20 @@ inline double radical_inverse2(std::uint32_t k) {
   k = ((k & 0x33333333u) << 2) | ((k & 0xccccccccu) >> 2);
   k = ((k & 0x55555555u) << 1) | ((k & 0xaaaaaaaau) >> 1);
   return double(k) * 0x1.0p-32;
+}
+
+// Point s of n in the unit square: a Hammersley set under a toroidal shift (ru, rv).
+inline void hammersley(int s, int n, double ru, double rv, double *u, double *v) {
+  double a = (s + 0.5) / n + ru, b = radical_inverse2(std::uint32_t(s)) + rv;
+  *u = a - std::floor(a);
+  *v = b - std::floor(b);
+}
+
+// An orthonormal basis (t, b) around unit n.
+inline void basis(const Vec3 &n, Vec3 *t, Vec3 *b) {
+  const Vec3 a = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  *t = a.cross(n).normalized();
+  *b = n.cross(*t);
 }
 
 // Maps the unit square onto the triangle, area-uniformly and continuously (the square-root
