@@ -44,11 +44,10 @@ constexpr double kCoplanarDistance_m = 1e-4;
 // Merging disconnected pieces compares every pair; curved surfaces with many pieces skip it.
 constexpr std::size_t kMaxPiecesToMerge = 64;
 
-// Splits the triangles (indices into `tris`) of one surface and material into near-coplanar
-// regions: grown across shared vertices while the normal stays within 1° of the seed's,
-// then coplanar pieces (touching at T-junctions, or apart) are merged.
-std::vector<std::vector<int>> planar_regions(const std::vector<InputTriangle> &tris,
-                                             const std::vector<int> &members) {
+// Welds the corners of `members` (indices into `tris`) by exact position: per member, the
+// ids of its three corners; `*count` is the number of distinct positions.
+std::vector<std::array<int, 3>> weld_corners(const std::vector<InputTriangle> &tris, const std::vector<int> &members,
+                                             std::size_t *count) {
   std::unordered_map<PosKey, int, PosHash> weld;
   std::vector<std::array<int, 3>> vid(members.size());
   for (std::size_t i = 0; i < members.size(); ++i)
@@ -56,7 +55,18 @@ std::vector<std::vector<int>> planar_regions(const std::vector<InputTriangle> &t
       const Vec3 &p = tris[members[i]].p[k];
       vid[i][k] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(weld.size())).first->second;
     }
-  std::vector<std::vector<int>> vertex_faces(weld.size());
+  *count = weld.size();
+  return vid;
+}
+
+// Splits the triangles (indices into `tris`) of one surface and material into near-coplanar
+// regions: grown across shared vertices while the normal stays within 1° of the seed's,
+// then coplanar pieces (touching at T-junctions, or apart) are merged.
+std::vector<std::vector<int>> planar_regions(const std::vector<InputTriangle> &tris,
+                                             const std::vector<int> &members) {
+  std::size_t corners = 0;
+  const std::vector<std::array<int, 3>> vid = weld_corners(tris, members, &corners);
+  std::vector<std::vector<int>> vertex_faces(corners);
   for (std::size_t i = 0; i < members.size(); ++i)
     for (int k = 0; k < 3; ++k) vertex_faces[vid[i][k]].push_back(int(i));
 
@@ -126,13 +136,8 @@ struct RegionPatches {
 std::vector<std::array<bool, 3>> constrained_edges(const std::vector<InputTriangle> &tris,
                                                    const std::vector<int> &members) {
   std::vector<std::array<bool, 3>> constrained(members.size(), {true, true, true});
-  std::unordered_map<PosKey, int, PosHash> weld;
-  std::vector<std::array<int, 3>> vid(members.size());
-  for (std::size_t i = 0; i < members.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 &p = tris[members[i]].p[k];
-      vid[i][k] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(weld.size())).first->second;
-    }
+  std::size_t corners = 0;
+  const std::vector<std::array<int, 3>> vid = weld_corners(tris, members, &corners);
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> uses;  // edge -> (member, k)
   for (std::size_t i = 0; i < members.size(); ++i)
     for (int k = 0; k < 3; ++k) {

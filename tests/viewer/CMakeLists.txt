@@ -4,7 +4,7 @@
 # The interactive viewer: its colour pipeline, grids, and screenshots under Xvfb.
 find_package(X11 REQUIRED)
 lightwell_test(view_tests view_test.cpp)
-target_include_directories(view_tests PRIVATE ${CMAKE_SOURCE_DIR}/viewer/src)
+target_include_directories(view_tests PRIVATE ${CMAKE_SOURCE_DIR}/viewer/src ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(view_tests PRIVATE lightwell::viewer OpenImageIO::OpenImageIO VTK::RenderingCore
   VTK::InteractionStyle VTK::RenderingAnnotation VTK::CommonDataModel X11::X11)
 add_dependencies(view_tests lightwell)

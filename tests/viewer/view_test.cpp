@@ -4,6 +4,8 @@
 #include "lightwell/view.h"
 #include "view_internal.h"
 
+#include "test_support.h"
+
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -43,35 +45,8 @@ namespace fs = std::filesystem;
 
 // --- Helpers: temporary folders, the binary, a solved Cornell Box, a virtual display ---
 
-class TempDir {
-public:
-  TempDir() {
-    const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info ? std::string(info->test_suite_name()) + "-" + info->name() : "view";
-    for (auto &c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    path_ = fs::temp_directory_path() / ("lightwell-" + name + "-" + std::to_string(std::random_device{}()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir &) = delete;
-  TempDir &operator=(const TempDir &) = delete;
-  const fs::path &path() const { return path_; }
-  fs::path operator/(const std::string &n) const { return path_ / n; }
-
-private:
-  fs::path path_;
-};
-
-std::string read_text(const fs::path &p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using lwtest::read_file;
+using lwtest::TempDir;
 
 std::string quoted(const fs::path &p) { return "'" + p.string() + "'"; }
 
@@ -88,8 +63,8 @@ CliResult run_lightwell(const std::string &env, const std::string &args, const f
   const int rc = std::system(cmd.c_str());
   CliResult r;
   r.status = (rc != -1 && WIFEXITED(rc)) ? WEXITSTATUS(rc) : -1;
-  r.out = read_text(out);
-  r.err = read_text(err);
+  r.out = read_file(out);
+  r.err = read_file(err);
   fs::remove(out);
   fs::remove(err);
   return r;
