@@ -35,6 +35,8 @@ void apply_scene_solver_settings(const Scene &scene, SolveSettings &st) {
   st.memory_budget_gib = scene.solver.memory_budget_gib;
   st.form_factors.rays_per_pair = scene.solver.rays_per_pair;
   st.form_factors.seed = scene.solver.seed;
+  st.hierarchical.link_tolerance = scene.solver.link_tolerance;
+  st.hierarchical.min_element_m = scene.solver.min_element_m;
 }
 
 namespace {
@@ -99,6 +101,8 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
 
   RadiositySolution sol = solve_radiosity(scene, mesh, rays, st);
   sol.stages.insert(sol.stages.begin(), {{"meshing", t_mesh}, {"ray engine build", t_bvh}});
+  for (const auto &w : sol.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
+  const PatchMesh &patches = sol.patches(mesh);  // the leaves, for a hierarchical solve
 
   t = Clock::now();
   FormFactors ff(mesh, rays, st.form_factors);
@@ -116,7 +120,7 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
       rgb_array("vertex_radiosity_lm_m2", sol.vertex_radiosity),
       y_array("vertex_luminance_cd_m2", sol.vertex_radiosity, 1 / M_PI),
   };
-  write_patches_vtp((fs::path(outdir) / "solution.vtp").string(), scene, mesh, cells, points);
+  write_patches_vtp((fs::path(outdir) / "solution.vtp").string(), scene, patches, cells, points);
   for (const auto &g : res.grids) {
     write_file_atomic((fs::path(outdir) / "grids" / (g.name + ".csv")).string(), grid_csv(g));
     write_grid_vtp((fs::path(outdir) / "grids" / (g.name + ".vtp")).string(), g);
@@ -133,7 +137,9 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
                     {"dropped_degenerate_faces", ms.dropped_degenerate}};
   report["solver"] = {{"method", method_name(sol.method)},
                       {"iterations", sol.iterations},
-                      {"iterations_unit", sol.method == SolveMethod::Progressive ? "shots" : "sweeps"},
+                      {"iterations_unit", sol.method == SolveMethod::Progressive    ? "shots"
+                                          : sol.method == SolveMethod::Hierarchical ? "conjugate-gradient steps"
+                                                                                    : "sweeps"},
                       {"residual", sol.residual},
                       {"tolerance", sol.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance},
                       {"converged", sol.converged},
@@ -143,6 +149,28 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
                       {"seed", st.form_factors.seed},
                       {"matrix_bytes", sol.matrix_bytes},
                       {"memory_budget_gib", st.memory_budget_gib}};
+  if (sol.method == SolveMethod::Hierarchical) {
+    const HierarchyStats &h = sol.hierarchy_stats;
+    report["hierarchy"] = {{"clusters", h.clusters},
+                           {"elements", h.elements},
+                           {"leaves", h.leaves},
+                           {"leaf_faces", patches.size()},
+                           {"links", h.links},
+                           {"links_element_pairs", h.element_links},
+                           {"links_with_clusters", h.kernel_links},
+                           {"links_partly_hidden", h.partial_links},
+                           {"pairs_found_hidden", h.hidden_pairs},
+                           {"pairs_evaluated", h.pairs_evaluated},
+                           {"link_bytes", h.link_bytes},
+                           {"link_tolerance", h.link_tolerance},
+                           {"epsilon_lm", h.epsilon_lm},
+                           {"min_element_m", h.min_element_m},
+                           {"passes", h.passes},
+                           {"refine_seconds", h.refine_seconds},
+                           {"visibility_thread_seconds", h.visibility_thread_seconds},
+                           {"solve_seconds", h.solve_seconds}};
+  }
+  if (!sol.warnings.empty()) report["warnings"] = sol.warnings;
   report["form_factors"] = {{"row_sum_mean", sol.form_factors.row_sum_mean},
                             {"row_sum_min", sol.form_factors.row_sum_min},
                             {"row_sum_max", sol.form_factors.row_sum_max},
@@ -189,7 +217,7 @@ namespace {
 struct SolveOptions {
   std::string scene, outdir = "out";
   std::string method;
-  double tolerance = 0, memory_budget_gib = 0, max_edge_m = 0;
+  double tolerance = 0, memory_budget_gib = 0, max_edge_m = 0, link_tolerance = 0;
   int rays = 0;
   long long seed = -1;
   bool ambient = false;
@@ -204,6 +232,7 @@ int run_solve(const SolveOptions &o) {
   if (!o.method.empty()) st.method = parse_method(o.method);
   if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
   if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
+  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
   if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
   if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
   st.ambient = o.ambient;
@@ -212,8 +241,15 @@ int run_solve(const SolveOptions &o) {
   const auto &sol = r.solution;
   std::printf("scene      %s: %zu patches\n", scene.name.c_str(), r.patches);
   std::printf("solver     %s, %d %s, residual %.3g, %llu rays\n", method_name(sol.method), sol.iterations,
-              sol.method == SolveMethod::Progressive ? "shots" : "sweeps", sol.residual,
-              static_cast<unsigned long long>(sol.rays));
+              sol.method == SolveMethod::Progressive    ? "shots"
+              : sol.method == SolveMethod::Hierarchical ? "steps"
+                                                        : "sweeps",
+              sol.residual, static_cast<unsigned long long>(sol.rays));
+  if (sol.method == SolveMethod::Hierarchical) {
+    const HierarchyStats &h = sol.hierarchy_stats;
+    std::printf("hierarchy  %zu clusters, %zu leaves, %zu links (%.0f MiB), %d passes\n", h.clusters, h.leaves, h.links,
+                h.link_bytes / double(1 << 20), h.passes);
+  }
   std::printf("energy     emitted %.6g lm, absorbed %.6g lm, escaped %.6g lm (balance error %.3g%%)\n",
               sol.energy.emitted_lm, sol.energy.absorbed_lm, sol.energy.escaped_lm,
               100 * sol.energy.relative_error());
@@ -232,17 +268,21 @@ Action add_solve_command(CLI::App &app) {
   cmd->add_option("scene", o->scene, "Scene file (.json) or OBJ file")->required();
   cmd->add_option("-o,--output", o->outdir, "Output folder")->capture_default_str();
   cmd->add_option("--method", o->method,
-                  "auto (Gauss-Seidel if the dense matrix fits the budget, else progressive), "
+                  "auto (hierarchical past 2000 patches, else Gauss-Seidel), hierarchical, "
                   "gauss-seidel, jacobi, progressive, direct (Eigen LU; small systems)")
-      ->check(CLI::IsMember({"auto", "gauss-seidel", "jacobi", "progressive", "direct"}));
+      ->check(CLI::IsMember({"auto", "hierarchical", "gauss-seidel", "jacobi", "progressive", "direct"}));
   cmd->add_option("--tolerance", o->tolerance,
                   "Stopping tolerance: relative residual (gathering) or unshot flux fraction (progressive)")
       ->check(CLI::Range(1e-12, 0.5));
   cmd->add_option("--rays", o->rays, "Visibility rays per patch pair (4-32 classic; default: scene or 16)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--seed", o->seed, "Sampling seed (default: scene or 1)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--memory-budget", o->memory_budget_gib, "Dense matrix memory budget in GiB (default 2)")
+  cmd->add_option("--memory-budget", o->memory_budget_gib,
+                  "Memory budget of the dense matrix or of the hierarchical links, in GiB (default 2)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--link-tolerance", o->link_tolerance,
+                  "Hierarchical: the flux a link may carry wrongly, as a share of a mean patch's flux (default 0.01)")
+      ->check(CLI::Range(1e-6, 10.0));
   cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--ambient", o->ambient, "Progressive refinement: add the ambient term (for previews)");

@@ -1,21 +1,35 @@
 #!/usr/bin/env python3
-"""Generates building scenes for lightwell: floors of offices along a corridor, with door
+"""Generates building scenes for lightwell: floors of offices along corridors, with door
 openings to the corridor, window openings in the facades, a desk per office, ceiling
-luminaires (emitter panels or point sources), and a work-plane grid per office.
+luminaires (emitter panels or point sources), a work-plane grid per office, and, in a
+building of several floors, a stairwell that joins them.
 
 Every wall has a thickness, so each side is its own surface facing its own room, and the
 openings have reveals. Openings are open: light leaves through windows, and passes
 between offices and the corridor through doors. Coordinates: metres, x along the
-corridor, y up, z across it.
+corridors, y up, z across them.
 
     python3 data/buildings/make_building.py OUT_DIR [--floors F] [--offices N]
-        [--max-edge M] [--luminaires panel|point] [--per-office K] [--seed S]
-        [--wall-reflectance R] [--floor-reflectance R] [--ceiling-reflectance R]
+        [--corridors K] [--max-edge M] [--luminaires panel|point] [--per-office K]
+        [--seed S] [--wall-reflectance R] [--floor-reflectance R] [--ceiling-reflectance R]
 
-writes OUT_DIR/building.obj, building.mtl and scene.json. `--offices` is per side of the
-corridor, per floor. The seed varies desk positions and the luminaire flux (±10 %), as a
-real building's rooms differ. Sizes: one floor of 2 × 1 offices at --max-edge 0.5 is about
-5,000 patches; 2 × 8 offices at --max-edge 0.42 about 52,000; at 0.3 about 100,000.
+writes OUT_DIR/building.obj, building.mtl and scene.json. `--offices` is per side of each
+corridor, per floor. `--corridors K` puts K double-loaded corridors side by side along z
+(2K rows of offices; the rows between two corridors back onto each other and have no
+windows), joined at their east ends by a cross corridor. With `--floors F` > 1 a stairwell
+at the east end (beside the corridor, or the cross corridor) joins the floors: an open
+doorway from the corridor on every floor, a floor landing per floor, and a half-turn
+stair per storey (two flights of 9 risers of 0.183 m and 8 treads of 0.28 m around a
+half landing, built of step blocks one riser thick), inside walls that rise through all
+the floors. The well is one tall space, open between the floors, so light passes between
+them through it; the slabs between floors are otherwise closed (each office and corridor
+has its floor and, below it, the ceiling of the floor beneath). The seed varies desk
+positions and the luminaire flux (±10 %), as a real building's rooms differ.
+
+Sizes (`lightwell mesh` patches): one floor of 2 × 1 offices at --max-edge 0.5 is about
+5,000; 2 × 8 offices at 0.42 about 52,000, at 0.3 about 100,000, at 0.25 about 144,000;
+3 floors × 2 × 4 offices at 0.5 about 61,000; 10 floors × 2 × 8 offices at 0.25 about
+1,500,000, and with --corridors 2 (4 × 8 offices a floor) about 3,080,000.
 """
 import argparse
 import json
@@ -37,6 +51,11 @@ DESK_W, DESK_D, DESK_H = 1.6, 0.8, 0.75
 PANEL = 0.6                                     # luminaire panel side (m)
 FLUX_PER_LUMINAIRE_LM = 3400.0
 WORK_PLANE_Y, BORDER = 0.8, 0.5
+# The stairwell: per storey (STOREY_H + SLAB_T) 2 flights of STEPS risers around a half
+# landing; flights FLIGHT_W wide either side of an open well WELL_GAP wide.
+STEPS, TREAD = 9, 0.28
+FLIGHT_W, WELL_GAP, LANDING_D = 1.2, 0.5, 1.3
+STAIR_DOOR_W = 1.2
 
 
 def grid_counts(length):
@@ -66,10 +85,88 @@ def reveal(w, group, material, z0, z1, u0, u1, y0, y1):
         w.polygon(group, material, [[u0, y0, z0], [u1, y0, z0], [u1, y0, z1], [u0, y0, z1]], [0, 1, 0])
 
 
-def office(w, rng, args, name, x0, x1, y0, z0, z1, side, lights, grids):
+def reveal_x(w, group, material, x0, x1, z0, z1, y0, y1):
+    """The faces lining a doorway (z in [z0, z1], y in [y0, y1]) through a wall that spans
+    x0 < x < x1, each facing into the opening, with its sill (a threshold at floor level)."""
+    w.polygon(group, material, [[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0]], [0, 0, 1])
+    w.polygon(group, material, [[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], [0, 0, -1])
+    w.polygon(group, material, [[x0, y1, z0], [x1, y1, z0], [x1, y1, z1], [x0, y1, z1]], [0, -1, 0])
+    w.polygon(group, material, [[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, 1, 0])
+
+
+def box_faces(w, group, material, x0, x1, y0, y1, z0, z1, skip=()):
+    """The faces of a box facing out, but for those named in `skip` ("x0", "y1", ...), which
+    lie against something else (a wall, the floor)."""
+    faces = {"x0": ([[x0, y0, z0], [x0, y0, z1], [x0, y1, z1], [x0, y1, z0]], [-1, 0, 0]),
+             "x1": ([[x1, y0, z0], [x1, y0, z1], [x1, y1, z1], [x1, y1, z0]], [1, 0, 0]),
+             "y0": ([[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, -1, 0]),
+             "y1": ([[x0, y1, z0], [x1, y1, z0], [x1, y1, z1], [x0, y1, z1]], [0, 1, 0]),
+             "z0": ([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0]], [0, 0, -1]),
+             "z1": ([[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], [0, 0, 1])}
+    for key in ("y1", "y0", "x0", "x1", "z0", "z1"):
+        if key not in skip:
+            w.polygon(group, material, *faces[key])
+
+
+def stairwell(w, floors, sx0, zc, views):
+    """The stairwell east of x = sx0, centred on z = zc, through `floors` floors (see the
+    module's docstring), and a view up it. Its doorway on every floor (z within
+    STAIR_DOOR_W / 2 of zc, DOOR_H high) opens through the wall west of sx0: the caller
+    writes that wall's other face with the openings; this writes their reveals."""
+    pitch = STOREY_H + SLAB_T
+    r = pitch / (2 * STEPS)
+    a = sx0 + LANDING_D                               # where the flights start
+    xs = [a + k * TREAD for k in range(STEPS)]        # a .. b: the flights' step edges
+    b = xs[-1]
+    sx1 = b + LANDING_D
+    width = 2 * FLIGHT_W + WELL_GAP
+    sz0, sz1 = zc - width / 2, zc + width / 2
+    south, north = (sz0, sz0 + FLIGHT_W), (sz1 - FLIGHT_W, sz1)
+    top = (floors - 1) * pitch + STOREY_H
+    door = (zc - STAIR_DOOR_W / 2, zc + STAIR_DOOR_W / 2)
+    holes = {"x0": [], "x1": [], "z0": [], "z1": []}  # wall contacts and doorways, in (u, y)
+    for f in range(floors):
+        y = f * pitch
+        reveal_x(w, "stair_doorway_reveal", "reveal", sx0 - WALL_T, sx0, door[0], door[1], y, y + DOOR_H)
+        holes["x0"].append((door[0], door[1], y, y + DOOR_H))
+        if f > 0:  # the floor landing, a slab one riser thick against three walls
+            box_faces(w, "stair_f%d_landing" % f, "stair", sx0, a, y - r, y, sz0, sz1, skip=("x0", "z0", "z1"))
+            holes["x0"].append((sz0, sz1, y - r, y))
+            holes["z0"].append((sx0, a, y - r, y))
+            holes["z1"].append((sx0, a, y - r, y))
+        if f == floors - 1:
+            break
+        g, yh = "stair_s%d" % f, y + STEPS * r  # the storey's flights and half landing
+        for k in range(STEPS - 1):  # flight 1 rises east along the south wall
+            box_faces(w, g, "stair", xs[k], xs[k + 1], y + k * r, y + (k + 1) * r, *south,
+                      skip=("z0", "y0") if f == 0 and k == 0 else ("z0",))
+            holes["z0"].append((xs[k], xs[k + 1], y + k * r, y + (k + 1) * r))
+        box_faces(w, g, "stair", b, sx1, yh - r, yh, sz0, sz1, skip=("x1", "z0", "z1"))
+        holes["x1"].append((sz0, sz1, yh - r, yh))
+        holes["z0"].append((b, sx1, yh - r, yh))
+        holes["z1"].append((b, sx1, yh - r, yh))
+        for k in range(STEPS - 1):  # flight 2 rises west along the north wall
+            x0, x1 = xs[STEPS - 2 - k], xs[STEPS - 1 - k]
+            box_faces(w, g, "stair", x0, x1, yh + k * r, yh + (k + 1) * r, *north, skip=("z1",))
+            holes["z1"].append((x0, x1, yh + k * r, yh + (k + 1) * r))
+    wall_face(w, "stair_wall", "wall", "x", sx0, (sz0, sz1), (0.0, top), holes["x0"], [1, 0, 0])
+    wall_face(w, "stair_wall", "wall", "x", sx1, (sz0, sz1), (0.0, top), holes["x1"], [-1, 0, 0])
+    wall_face(w, "stair_wall", "wall", "z", sz0, (sx0, sx1), (0.0, top), holes["z0"], [0, 0, 1])
+    wall_face(w, "stair_wall", "wall", "z", sz1, (sx0, sx1), (0.0, top), holes["z1"], [0, 0, -1])
+    for (u0, u1, v0, v1) in rect_with_holes((sx0, sx1, sz0, sz1), [(xs[0], xs[1], south[0], south[1])]):
+        w.polygon("stair_floor", "floor", [[u0, 0.0, v0], [u1, 0.0, v0], [u1, 0.0, v1], [u0, 0.0, v1]], [0, 1, 0])
+    w.polygon("stair_ceiling", "ceiling", [[sx0, top, sz0], [sx1, top, sz0], [sx1, top, sz1], [sx0, top, sz1]],
+              [0, -1, 0])
+    views.append({"name": "stairwell_up", "eye_m": [round((a + b) / 2, 4), 1.0, round(zc, 4)],
+                  "look_at_m": [round((a + b) / 2 + 0.3, 4), round(top, 4), round(zc, 4)], "up": [1, 0, 0],
+                  "vfov_deg": 80, "size": [512, 768], "spp": 4})
+
+
+def office(w, rng, args, name, x0, x1, y0, z0, z1, side, lights, grids, facade=True):
     """One office: floor, ceiling with luminaires, walls, window, desk and grid. `side` is
-    -1 for the south row (facade at z0) and +1 for the north row (facade at z1). Returns the
-    door opening (x0, x1, y0, y1) in its corridor wall, and the panels' total area (m²)."""
+    -1 for the south row (facade at z0) and +1 for the north row (facade at z1). Without a
+    `facade` (a row backing onto another), that wall has no window. Returns the door opening
+    (x0, x1, y0, y1) in its corridor wall, and the panels' total area (m²)."""
     y1 = y0 + STOREY_H
     w.polygon(name + "_floor", "floor", [[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, 1, 0])
     k = args.per_office
@@ -103,10 +200,14 @@ def office(w, rng, args, name, x0, x1, y0, z0, z1, side, lights, grids):
     door = (dx0, dx0 + DOOR_W, y0, y0 + DOOR_H)
     facade_z, corridor_z = (z0, z1) if side < 0 else (z1, z0)
     inward = 1 if side < 0 else -1
-    wall_face(w, name + "_facade", "wall", "z", facade_z, (x0, x1), (y0, y1), [window], [0, 0, inward])
+    if facade:
+        wall_face(w, name + "_facade", "wall", "z", facade_z, (x0, x1), (y0, y1), [window], [0, 0, inward])
+    else:
+        wall_face(w, name + "_wall", "wall", "z", facade_z, (x0, x1), (y0, y1), [], [0, 0, inward])
     wall_face(w, name + "_wall", "wall", "z", corridor_z, (x0, x1), (y0, y1), [door], [0, 0, -inward])
-    rz = (facade_z - WALL_T, facade_z) if side < 0 else (facade_z, facade_z + WALL_T)
-    reveal(w, name + "_window_reveal", "reveal", rz[0], rz[1], *window)
+    if facade:
+        rz = (facade_z - WALL_T, facade_z) if side < 0 else (facade_z, facade_z + WALL_T)
+        reveal(w, name + "_window_reveal", "reveal", rz[0], rz[1], *window)
     dxc = (x0 + x1) / 2 + rng.uniform(-0.6, 0.6)
     dzc = facade_z + inward * 1.6 + rng.uniform(-0.3, 0.3)
     axis_box(w, name + "_desk", "desk", dxc - DESK_W / 2, dxc + DESK_W / 2, y0, y0 + DESK_H,
@@ -127,42 +228,83 @@ def build(args):
     w.material("ceiling", [args.ceiling_reflectance] * 3)
     w.material("desk", (0.58, 0.46, 0.33))
     w.material("reveal", [args.wall_reflectance * 0.9] * 3)
-    n = args.offices
+    n, bands, stairs = args.offices, args.corridors, args.floors > 1
+    if stairs:
+        w.material("stair", (0.45, 0.44, 0.42))  # grey concrete
     length = n * OFFICE_W
-    # Across the corridor (z): south offices, wall, corridor, wall, north offices.
+    # Across a corridor (z): south offices, wall, corridor, wall, north offices: a band.
+    # Bands follow one another along z, a wall apart.
     z_s1 = OFFICE_D
     z_c0, z_c1 = z_s1 + WALL_T, z_s1 + WALL_T + CORRIDOR_D
     z_n0, z_n1 = z_c1 + WALL_T, z_c1 + WALL_T + OFFICE_D
+    band_pitch = z_n1 + WALL_T
+    # East of the offices: with several corridors, a cross corridor joining their ends
+    # (x in [xc0, xc1], z from the first corridor to the last); then the stairwell.
+    xc0 = length + WALL_T
+    xc1 = xc0 + CORRIDOR_D
+    zx0, zx1 = z_c0, (bands - 1) * band_pitch + z_c1
+    sx0 = (xc1 if bands > 1 else length) + WALL_T
+    zc = (zx0 + zx1) / 2
+    stair_door = (zc - STAIR_DOOR_W / 2, zc + STAIR_DOOR_W / 2)
     grids, views, lights = [], [], []
     for f in range(args.floors):
         y0 = f * (STOREY_H + SLAB_T)
         y1 = y0 + STOREY_H
         tag = "f%d" % f
-        doors = {-1: [], 1: []}
-        for i in range(n):
-            x0 = i * OFFICE_W + (WALL_T / 2 if i > 0 else 0.0)
-            x1 = (i + 1) * OFFICE_W - (WALL_T / 2 if i < n - 1 else 0.0)
-            for side, (z0, z1) in ((-1, (0.0, z_s1)), (1, (z_n0, z_n1))):
-                door, _ = office(w, rng, args, "%s_%s%02d" % (tag, "s" if side < 0 else "n", i),
-                                 x0, x1, y0, z0, z1, side, lights, grids)
-                doors[side].append(door)
-        c = tag + "_corridor"
-        w.polygon(c + "_floor", "floor", [[0, y0, z_c0], [length, y0, z_c0], [length, y0, z_c1], [0, y0, z_c1]],
-                  [0, 1, 0])
-        w.polygon(c + "_ceiling", "ceiling", [[0, y1, z_c0], [length, y1, z_c0], [length, y1, z_c1], [0, y1, z_c1]],
-                  [0, -1, 0])
-        for xe, facing in ((0.0, [1, 0, 0]), (length, [-1, 0, 0])):
-            w.polygon(c + "_wall", "wall", [[xe, y0, z_c0], [xe, y0, z_c1], [xe, y1, z_c1], [xe, y1, z_c0]], facing)
-        for side, plane, facing, thickness in ((-1, z_c0, [0, 0, 1], (z_s1, z_c0)), (1, z_c1, [0, 0, -1], (z_c1, z_n0))):
-            wall_face(w, c + "_wall", "wall", "z", plane, (0.0, length), (y0, y1), doors[side], facing)
-            for d in doors[side]:
-                reveal(w, c + "_door_reveal", "reveal", thickness[0], thickness[1], *d)
-        views.append({"name": tag + "_corridor", "eye_m": [0.6, y0 + 1.6, (z_c0 + z_c1) / 2],
-                      "look_at_m": [length, y0 + 1.4, (z_c0 + z_c1) / 2], "up": [0, 1, 0], "vfov_deg": 60,
-                      "size": [768, 432], "spp": 4})
-        views.append({"name": tag + "_office", "eye_m": [0.4, y0 + 1.6, z_s1 - 0.4],
-                      "look_at_m": [OFFICE_W - 0.5, y0 + 1.0, 0.8], "up": [0, 1, 0], "vfov_deg": 65,
-                      "size": [768, 512], "spp": 4})
+        stair_hole = [(stair_door[0], stair_door[1], y0, y0 + DOOR_H)] if stairs else []
+        for k in range(bands):
+            dz = k * band_pitch
+            band = "" if k == 0 else "c%d" % k
+            doors = {-1: [], 1: []}
+            for i in range(n):
+                x0 = i * OFFICE_W + (WALL_T / 2 if i > 0 else 0.0)
+                x1 = (i + 1) * OFFICE_W - (WALL_T / 2 if i < n - 1 else 0.0)
+                for side, (z0, z1) in ((-1, (dz, dz + z_s1)), (1, (dz + z_n0, dz + z_n1))):
+                    facade = k == 0 if side < 0 else k == bands - 1
+                    door, _ = office(w, rng, args, "%s_%s%s%02d" % (tag, band, "s" if side < 0 else "n", i),
+                                     x0, x1, y0, z0, z1, side, lights, grids, facade)
+                    doors[side].append(door)
+            c = tag + "_corridor" + ("" if k == 0 else str(k))
+            zk0, zk1 = dz + z_c0, dz + z_c1
+            xe = xc0 if bands > 1 else length  # the corridor's east end (its passage, with a cross corridor)
+            w.polygon(c + "_floor", "floor", [[0, y0, zk0], [xe, y0, zk0], [xe, y0, zk1], [0, y0, zk1]], [0, 1, 0])
+            w.polygon(c + "_ceiling", "ceiling", [[0, y1, zk0], [xe, y1, zk0], [xe, y1, zk1], [0, y1, zk1]],
+                      [0, -1, 0])
+            w.polygon(c + "_wall", "wall", [[0.0, y0, zk0], [0.0, y0, zk1], [0.0, y1, zk1], [0.0, y1, zk0]], [1, 0, 0])
+            if bands == 1 and not stairs:
+                w.polygon(c + "_wall", "wall", [[xe, y0, zk0], [xe, y0, zk1], [xe, y1, zk1], [xe, y1, zk0]],
+                          [-1, 0, 0])
+            elif bands == 1:  # the doorway to the stairwell
+                wall_face(w, c + "_wall", "wall", "x", xe, (zk0, zk1), (y0, y1), stair_hole, [-1, 0, 0])
+            for side, plane, facing, thickness in ((-1, zk0, [0, 0, 1], (dz + z_s1, zk0)),
+                                                   (1, zk1, [0, 0, -1], (zk1, dz + z_n0))):
+                wall_face(w, c + "_wall", "wall", "z", plane, (0.0, xe), (y0, y1), doors[side], facing)
+                for d in doors[side]:
+                    reveal(w, c + "_door_reveal", "reveal", thickness[0], thickness[1], *d)
+            views.append({"name": c, "eye_m": [0.6, y0 + 1.6, (zk0 + zk1) / 2],
+                          "look_at_m": [length, y0 + 1.4, (zk0 + zk1) / 2], "up": [0, 1, 0], "vfov_deg": 60,
+                          "size": [768, 432], "spp": 4})
+            if k == 0:
+                views.append({"name": tag + "_office", "eye_m": [0.4, y0 + 1.6, z_s1 - 0.4],
+                              "look_at_m": [OFFICE_W - 0.5, y0 + 1.0, 0.8], "up": [0, 1, 0], "vfov_deg": 65,
+                              "size": [768, 512], "spp": 4})
+        if bands > 1:
+            c = tag + "_crosscorridor"
+            w.polygon(c + "_floor", "floor", [[xc0, y0, zx0], [xc1, y0, zx0], [xc1, y0, zx1], [xc0, y0, zx1]],
+                      [0, 1, 0])
+            w.polygon(c + "_ceiling", "ceiling", [[xc0, y1, zx0], [xc1, y1, zx0], [xc1, y1, zx1], [xc0, y1, zx1]],
+                      [0, -1, 0])
+            ends = [(k * band_pitch + z_c0, k * band_pitch + z_c1, y0, y1) for k in range(bands)]
+            wall_face(w, c + "_wall", "wall", "x", xc0, (zx0, zx1), (y0, y1), ends, [1, 0, 0])
+            wall_face(w, c + "_wall", "wall", "x", xc1, (zx0, zx1), (y0, y1), stair_hole, [-1, 0, 0])
+            w.polygon(c + "_wall", "wall", [[xc0, y0, zx0], [xc1, y0, zx0], [xc1, y1, zx0], [xc0, y1, zx0]], [0, 0, 1])
+            w.polygon(c + "_wall", "wall", [[xc0, y0, zx1], [xc1, y0, zx1], [xc1, y1, zx1], [xc0, y1, zx1]],
+                      [0, 0, -1])
+            views.append({"name": c, "eye_m": [round((xc0 + xc1) / 2, 4), y0 + 1.6, round(zx0 + 0.4, 4)],
+                          "look_at_m": [round((xc0 + xc1) / 2, 4), y0 + 1.4, round(zx1, 4)], "up": [0, 1, 0],
+                          "vfov_deg": 60, "size": [768, 432], "spp": 4})
+    if stairs:
+        stairwell(w, args.floors, sx0, zc, views)
     return w, grids, views, lights
 
 
@@ -170,7 +312,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out_dir")
     ap.add_argument("--floors", type=int, default=1)
-    ap.add_argument("--offices", type=int, default=1, help="offices per side of the corridor, per floor")
+    ap.add_argument("--offices", type=int, default=1, help="offices per side of each corridor, per floor")
+    ap.add_argument("--corridors", type=int, default=1, help="double-loaded corridors side by side, per floor")
     ap.add_argument("--max-edge", type=float, default=0.25, help="meshing: maximum patch edge (m)")
     ap.add_argument("--luminaires", choices=("panel", "point"), default="panel")
     ap.add_argument("--per-office", type=int, default=2, help="luminaires per office")
@@ -183,14 +326,19 @@ def main():
     for r in (args.wall_reflectance, args.floor_reflectance, args.ceiling_reflectance):
         if not 0 <= r < 1:
             ap.error("reflectances must lie in [0, 1)")
-    if args.floors < 1 or args.offices < 1 or args.per_office < 1 or args.max_edge <= 0:
-        ap.error("floors, offices and per-office must be at least 1, and max-edge positive")
+    if args.floors < 1 or args.offices < 1 or args.corridors < 1 or args.per_office < 1 or args.max_edge <= 0:
+        ap.error("floors, offices, corridors and per-office must be at least 1, and max-edge positive")
     w, grids, views, lights = build(args)
     os.makedirs(args.out_dir, exist_ok=True)
-    name = args.name or "building-%df-%do-%s" % (args.floors, args.offices, args.luminaires)
+    corridors = "" if args.corridors == 1 else "-%dc" % args.corridors
+    name = args.name or "building-%df-%do%s-%s" % (args.floors, args.offices, corridors, args.luminaires)
+    layout = "a corridor" if args.corridors == 1 else "each of %d corridors (%d rows of offices)" % (
+        args.corridors, 2 * args.corridors)
+    stairs = "" if args.floors == 1 else "\nA stairwell at the east end joins the floors."
     w.write(os.path.join(args.out_dir, "building.obj"), "building.mtl",
-            "A generated building: %d floor(s) of 2 x %d offices along a corridor.\n"
-            "Made by data/buildings/make_building.py (seed %d). Units: metres." % (args.floors, args.offices, args.seed))
+            "A generated building: %d floor(s) of 2 x %d offices along %s.%s\n"
+            "Made by data/buildings/make_building.py (seed %d). Units: metres."
+            % (args.floors, args.offices, layout, stairs, args.seed))
     materials = {m: {"emission_flux_lm": round(f, 1), "emission_color": [1.0, 0.95, 0.88]}
                  for m, f in sorted(w.panel_flux.items())}
     scene = {"name": name,

@@ -53,7 +53,10 @@ class ObjWriter:
         c = [sum(p[k] for p in poly) / len(poly) for k in range(3)]
         self.polygon(group, material, poly, sub(c, point))
 
-    def write(self, obj_path, mtl_name, header):
+    def write(self, obj_path, mtl_name, header, digits=None):
+        """Writes the OBJ and its MTL. Vertices are welded at 1e-9 and written with 6 decimals,
+        or welded and written with `digits` decimals if given."""
+        weld, fmt = (9, "v %.6f %.6f %.6f") if digits is None else (digits, "v" + " %%.%df" % digits * 3)
         index = {}
         lines = ["# " + h for h in header.splitlines()] + ["mtllib " + mtl_name]
         faces = []
@@ -63,10 +66,10 @@ class ObjWriter:
             for poly in polys:
                 ids = []
                 for p in poly:
-                    key = tuple(round(c, 9) for c in p)
+                    key = tuple(round(c, weld) for c in p)
                     if key not in index:
                         index[key] = len(index) + 1
-                        lines.append("v %.6f %.6f %.6f" % key)
+                        lines.append(fmt % key)
                     ids.append(str(index[key]))
                 faces.append("f " + " ".join(ids))
         with open(obj_path, "w") as f:

@@ -243,14 +243,16 @@ PointLight read_light(const JsonNode &n, int index) {
 
 void read_solver(SolverSettings &s, const JsonNode &n) {
   n.expect_keys({"method", "tolerance", "progressive_tolerance", "rays_per_pair", "seed",
-                 "memory_budget_gib", "max_iterations", "comment"});
+                 "memory_budget_gib", "max_iterations", "link_tolerance", "min_element_m", "comment"});
   if (n.has("method")) {
     s.method = n.at("method").string();
-    if (s.method != "auto" && s.method != "gauss-seidel" && s.method != "jacobi" &&
+    if (s.method != "auto" && s.method != "hierarchical" && s.method != "gauss-seidel" && s.method != "jacobi" &&
         s.method != "progressive" && s.method != "direct")
       n.at("method").fail("unknown method \"" + s.method +
-                          "\" (auto, gauss-seidel, jacobi, progressive, direct)");
+                          "\" (auto, hierarchical, gauss-seidel, jacobi, progressive, direct)");
   }
+  if (n.has("link_tolerance")) s.link_tolerance = n.at("link_tolerance").number_in(1e-6, 10);
+  if (n.has("min_element_m")) s.min_element_m = n.at("min_element_m").number_in(0, 1e6);
   if (n.has("tolerance")) s.tolerance = n.at("tolerance").number_in(1e-12, 0.5);
   if (n.has("progressive_tolerance"))
     s.progressive_tolerance = n.at("progressive_tolerance").number_in(1e-9, 0.5);

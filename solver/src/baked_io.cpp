@@ -75,7 +75,8 @@ private:
 
 }  // namespace
 
-BakedSolution bake(const Scene &scene, const PatchMesh &mesh, const RadiositySolution &sol) {
+BakedSolution bake(const Scene &scene, const PatchMesh &input, const RadiositySolution &sol) {
+  const PatchMesh &mesh = sol.patches(input);
   BakedSolution b;
   b.scene_name = scene.name;
   b.materials = scene.materials;

@@ -4,9 +4,9 @@
 // formulas and the reasons.
 #include "lightwell/form_factors.h"
 
+#include "ff_kernels.h"
+
 #include "lightwell/progress.h"
-#include "occluders.h"
-#include "lightwell/sampling.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
@@ -22,148 +22,7 @@
 
 namespace lw {
 
-namespace {
-
-constexpr double kInvPi = 0.31830988618379067154;
-constexpr double kInv2Pi = 0.15915494309189533577;
-
-// The receiver integral ∫_Ai F(x → A_j) dA_x of near pairs is adaptive: a triangle's
-// three-point (degree-2) estimate is compared with the sum over its four midpoint children,
-// and refined where they differ, so the work goes to where the integrand varies (the shared
-// edge of adjacent patches, where F(x → A_j) has a logarithmic kink). The error budget per
-// pair is kAbsTol + kRelTol × F in form-factor units.
-constexpr double kAbsTol = 2e-6;
-constexpr double kRelTol = 2e-4;
-constexpr int kMaxDepth = 10;
-constexpr double kTouchRatio = 4;  // distance² < 4 × larger bounding radius²: "touching"
-constexpr int kMaxLeaves = 4096;
-constexpr int kMaxRays = 256;
-
-// Polygons here are convex and small: a triangle clipped by one plane has at most 4 corners.
-constexpr int kMaxClipped = 8;
-
-// Sutherland–Hodgman against the half-space n·(y − p) ≥ offset. Returns the count kept.
-int clip_to_halfspace(const Vec3 *in, int count, const Vec3 &p, const Vec3 &n, double offset, Vec3 *out,
-                      int capacity) {
-  int m = 0;
-  for (int k = 0; k < count; ++k) {
-    const Vec3 &a = in[k], &b = in[(k + 1) % count];
-    const double da = n.dot(a - p) - offset, db = n.dot(b - p) - offset;
-    if (da >= 0 && m < capacity) out[m++] = a;
-    if ((da >= 0) != (db >= 0) && m < capacity) out[m++] = a + (da / (da - db)) * (b - a);
-  }
-  return m;
-}
-
-// Lambert's contour integral for a polygon wholly in p's front half-space and facing p:
-// F = 1/(2π) Σ_k β_k n·(R_k × R_{k+1}) / |R_k × R_{k+1}|, β_k = ∠(R_k, R_{k+1}), taken with
-// atan2 (stable at all angles) and the sign that makes a polygon counter-clockwise about its
-// own normal (facing p) positive.
-double contour_integral(const Vec3 &p, const Vec3 &n, const Vec3 *poly, int count) {
-  double sum = 0;
-  Vec3 a = poly[count - 1] - p;
-  for (int k = 0; k < count; ++k) {
-    const Vec3 b = poly[k] - p;
-    const Vec3 c = a.cross(b);
-    const double cn = c.norm(), d = a.dot(b);
-    if (cn > 1e-14 * std::sqrt(a.squaredNorm() * b.squaredNorm())) {
-      sum += std::atan2(cn, d) / cn * n.dot(c);
-    } else if (d > 0) {
-      sum += n.dot(c) / d;  // β → |c|/d as the edge lines up with p (off its end)
-    }
-    // Else p lies on the edge itself: a set of measure zero for the sampled receivers.
-    a = b;
-  }
-  return std::max(0.0, -kInv2Pi * sum);
-}
-
-// Point-to-triangle form factor (unoccluded) for the hot loop: 0 when p is behind the
-// triangle's plane; the triangle is clipped to p's tangent half-space with a tiny offset so
-// that no clipped edge passes through p.
-double point_to_triangle(const Vec3 &p, const Vec3 &n, const Vec3 *tri, const Vec3 &tri_normal, double offset) {
-  if (tri_normal.dot(p - tri[0]) <= 0) return 0;
-  const double h0 = n.dot(tri[0] - p), h1 = n.dot(tri[1] - p), h2 = n.dot(tri[2] - p);
-  if (h0 >= offset && h1 >= offset && h2 >= offset) return contour_integral(p, n, tri, 3);
-  Vec3 clipped[kMaxClipped];
-  const int m = clip_to_halfspace(tri, 3, p, n, offset, clipped, kMaxClipped);
-  return m < 3 ? 0.0 : contour_integral(p, n, clipped, m);
-}
-
-// A piece of the receiver with its share of the integral ∫ F(x → A_j) dA_x (m²).
-struct Leaf {
-  Vec3 v[3];
-  double area = 0, q = 0;
-};
-
-// Adaptive receiver integral (see kAbsTol): returns ∫_P F(x → Q) dA_x / A_P, and the pieces.
-class ReceiverIntegral {
-public:
-  // `min_depth` (≥ 1): levels refined whatever the estimates say. One level gives the error
-  // estimate; touching pairs take two, as their integrand peaks at a shared corner that the
-  // first points may all miss.
-  template <class F>
-  double integrate(const Vec3 *tri, double area, int min_depth, F &&f) {
-    leaves_ = 0;
-    auto q3 = [&](const Vec3 &a, const Vec3 &b, const Vec3 &c, double ar) {
-      return ar / 3.0 * (f((4.0 * a + b + c) / 6.0) + f((a + 4.0 * b + c) / 6.0) + f((a + b + 4.0 * c) / 6.0));
-    };
-    const double root = q3(tri[0], tri[1], tri[2], area);
-    const double tol = (kAbsTol + kRelTol * root / area) * area;
-    int top = 0;
-    stack_[top++] = {{tri[0], tri[1], tri[2]}, area, root, 0};
-    double total = 0;
-    while (top > 0) {
-      const Pending t = stack_[--top];
-      const Vec3 m01 = 0.5 * (t.v[0] + t.v[1]), m12 = 0.5 * (t.v[1] + t.v[2]), m20 = 0.5 * (t.v[2] + t.v[0]);
-      const Vec3 kids[4][3] = {{t.v[0], m01, m20}, {m01, t.v[1], m12}, {m20, m12, t.v[2]}, {m12, m20, m01}};
-      const double ka = 0.25 * t.area;
-      double kq[4], sum = 0;
-      for (int k = 0; k < 4; ++k) sum += kq[k] = q3(kids[k][0], kids[k][1], kids[k][2], ka);
-      // Every pending piece ends as at least one leaf: leaves_ + top never exceeds the
-      // capacity. Out of room, a piece keeps its own three-point estimate.
-      const bool room = leaves_ + top + 4 <= kMaxLeaves;
-      const bool done = (t.depth + 1 >= min_depth && std::abs(sum - t.q) <= tol * (t.area / area)) ||
-                        t.depth + 1 >= kMaxDepth || !room;
-      if (!room) {
-        add_leaf(t.v[0], t.v[1], t.v[2], t.area, t.q);
-        total += t.q;
-        continue;
-      }
-      for (int k = 0; k < 4; ++k) {
-        if (done) {
-          add_leaf(kids[k][0], kids[k][1], kids[k][2], ka, kq[k]);
-          total += kq[k];
-        } else {
-          stack_[top++] = {{kids[k][0], kids[k][1], kids[k][2]}, ka, kq[k], t.depth + 1};
-        }
-      }
-    }
-    return total / area;
-  }
-
-  int leaves() const { return leaves_; }
-  const Leaf &leaf(int k) const { return leaf_[k]; }
-
-private:
-  struct Pending {
-    Vec3 v[3];
-    double area, q;
-    int depth;
-  };
-  void add_leaf(const Vec3 &a, const Vec3 &b, const Vec3 &c, double area, double q) {
-    Leaf &l = leaf_[leaves_++];
-    l.v[0] = a;
-    l.v[1] = b;
-    l.v[2] = c;
-    l.area = area;
-    l.q = std::max(0.0, q);
-  }
-  Pending stack_[kMaxLeaves];
-  Leaf leaf_[kMaxLeaves];
-  int leaves_ = 0;
-};
-
-}  // namespace
+using namespace ff;
 
 double point_to_polygon(const Vec3 &p, const Vec3 &n, const Vec3 *poly, int count) {
   if (count < 3) return 0;
@@ -188,81 +47,21 @@ double point_to_polygon(const Vec3 &p, const Vec3 &n, const Vec3 *poly, int coun
 // ---------------------------------------------------------------------------------------
 
 struct FormFactors::Cache {
-  struct PatchData {
-    Vec3 v[3];
-    Vec3 q[3];  // the degree-2 interior rule: (2/3, 1/6, 1/6) and its rotations
-    Vec3 normal, centroid;
-    double area = 0;
-    double radius2 = 0;  // squared bounding radius about the centroid
-    double radius = 0;
-  };
-  std::vector<PatchData> p;
+  std::vector<Tri> p;
   double coplanar_tolerance = 0;  // heights below this count as in-plane (m)
   OccluderSet occluders;
   std::atomic<std::uint64_t> rays{0};
 };
 
 namespace {
-
-struct RowStats {
-  std::uint64_t rays = 0, evaluated = 0, far = 0, analytic = 0, unoccludable = 0, penumbra = 0;
-  void operator+=(const RowStats &o) {
-    rays += o.rays;
-    evaluated += o.evaluated;
-    far += o.far;
-    analytic += o.analytic;
-    unoccludable += o.unoccludable;
-    penumbra += o.penumbra;
-  }
-};
-
-int rays_for(const FormFactorSettings &s, double f_unoccluded) {
-  const int full = std::clamp(s.rays_per_pair, 1, kMaxRays);
-  if (!(s.full_rays_form_factor > 0)) return full;
-  const double want = std::ceil(full * f_unoccluded / s.full_rays_form_factor);
-  const int lo = std::clamp(s.min_rays_per_pair, 1, full);
-  return want >= full ? full : std::max(lo, int(want));
-}
-
-using PatchData = FormFactors::Cache::PatchData;
-
-// Heights of a triangle's corners above a plane through c with normal n: (min, max).
-inline std::pair<double, double> heights(const Vec3 *v, const Vec3 &c, const Vec3 &n) {
-  const double a = n.dot(v[0] - c), b = n.dot(v[1] - c), d = n.dot(v[2] - c);
-  return {std::min({a, b, d}), std::max({a, b, d})};
-}
-
-// Unoccluded far-field estimate: cosθi cosθj A_j / (π r²) on the 3 × 3 product of the
-// degree-2 rules of both triangles.
-inline double far_kernel(const PatchData &P, const PatchData &Q) {
-  double s = 0;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      const Vec3 d = Q.q[b] - P.q[a];
-      const double r2 = d.squaredNorm();
-      s += std::max(0.0, P.normal.dot(d)) * std::max(0.0, -Q.normal.dot(d)) / (r2 * r2);
-    }
-  return s * Q.area * kInvPi / 9.0;
-}
-
+using RowStats = PairStats;
 }  // namespace
 
 FormFactors::FormFactors(const PatchMesh &mesh, const RayEngine &rays, FormFactorSettings settings)
     : mesh_(mesh), rays_(rays), settings_(settings), cache_(std::make_shared<Cache>()) {
   Cache &c = *cache_;
   c.p.resize(mesh.size());
-  for (std::size_t i = 0; i < mesh.size(); ++i) {
-    const Patch &src = mesh[i];
-    PatchData &d = c.p[i];
-    for (int k = 0; k < 3; ++k) d.v[k] = src.v[k];
-    for (int k = 0; k < 3; ++k)
-      d.q[k] = (4.0 * src.v[k] + src.v[(k + 1) % 3] + src.v[(k + 2) % 3]) / 6.0;
-    d.normal = src.normal;
-    d.centroid = (src.v[0] + src.v[1] + src.v[2]) / 3.0;
-    d.area = src.area_m2;
-    for (int k = 0; k < 3; ++k) d.radius2 = std::max(d.radius2, (src.v[k] - d.centroid).squaredNorm());
-    d.radius = std::sqrt(d.radius2);
-  }
+  for (std::size_t i = 0; i < mesh.size(); ++i) c.p[i] = Tri::make(mesh[i].v, mesh[i].normal, mesh[i].area_m2);
   c.coplanar_tolerance = 1e-7 * rays.scene_diagonal_m();
   if (settings_.cull_unoccludable) c.occluders = OccluderSet(mesh, c.coplanar_tolerance, rays.epsilon_m());
 }
@@ -270,33 +69,25 @@ FormFactors::FormFactors(const PatchMesh &mesh, const RayEngine &rays, FormFacto
 std::size_t FormFactors::size() const { return mesh_.size(); }
 std::uint64_t FormFactors::rays_cast() const { return cache_->rays.load(); }
 
-namespace {
-
-// F_ij for one pair: receiver i, source j. The whole pattern comes from hash(i, j, seed),
-// so the value does not depend on which row or column asks for it. `occ` is the occluder
-// state of i (occ_of_source false) or of j (true); its capsule test is symmetric when given
-// the other patch of the pair. `quad`: scratch for the receiver pieces (about 750 KB, so
-// the caller allocates it once per row or column, on the heap).
-float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, const FormFactorSettings &s, int i,
-                       int j, const OccluderSet::Row &occ, bool occ_of_source, ReceiverIntegral &quad,
-                       RowStats &st) {
-  if (j == i) return 0.0f;
-  const PatchData &P = c.p[i];
-  const double tol = c.coplanar_tolerance;
+PairEstimate ff::estimate_pair(const Tri &P, const Tri &Q, std::uint64_t seed, const FormFactorSettings &s,
+                               const RayEngine &engine, double coplanar_tolerance, const OccluderSet::Row *occ,
+                               bool occ_of_source, ReceiverIntegral &quad, PairStats &st) {
+  PairEstimate out;
+  const double tol = coplanar_tolerance;
   const double far_ratio = s.far_field_ratio;
   Vec3 org[kMaxRays], dst[kMaxRays];
   unsigned char vis[kMaxRays];
   double wgt[kMaxRays];
   {
-    const PatchData &Q = c.p[j];
     const Vec3 r = Q.centroid - P.centroid;
     // Quick rejection by bounding radius, then the exact corner tests.
-    if (P.normal.dot(r) < -Q.radius || Q.normal.dot(r) > P.radius) return 0.0f;
+    if (P.normal.dot(r) < -Q.radius || Q.normal.dot(r) > P.radius) return out;
     const auto [jmin, jmax] = heights(Q.v, P.centroid, P.normal);  // j above i's plane
-    if (jmax <= tol) return 0.0f;  // j behind or in i's plane
+    if (jmax <= tol) return out;  // j behind or in i's plane
     const auto [imin, imax] = heights(P.v, Q.centroid, Q.normal);  // i above j's plane
-    if (imax <= tol) return 0.0f;
+    if (imax <= tol) return out;
     ++st.evaluated;
+    out.front = true;
     // Strictly on both sides (a corner merely touching the plane does not count).
     const bool straddle = jmin < -tol || imin < -tol;
     const double r2 = r.squaredNorm();
@@ -304,7 +95,8 @@ float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, con
     const bool far = !straddle && r2 > far_ratio * rad2;
     const double offset = 1e-9 * Q.radius;
 
-    detail::Rng rng(detail::hash3(std::uint64_t(i), std::uint64_t(j), s.seed));
+    out.far = far;
+    detail::Rng rng(seed);
     double f_unocc = 0;
     if (far) {
       ++st.far;
@@ -316,12 +108,14 @@ float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, con
         return point_to_triangle(x, P.normal, Q.v, Q.normal, offset);
       });
     }
-    if (!(f_unocc > 0)) return 0.0f;
+    out.f_unoccluded = f_unocc;
+    if (!(f_unocc > 0)) return out;
 
-    const PatchData &other = occ_of_source ? P : Q;
-    if (occ.unoccludable(other.centroid, other.radius, other.normal)) {
+    const Tri &other = occ_of_source ? P : Q;
+    if (occ && occ->unoccludable(other.centroid, other.radius, other.normal)) {
       ++st.unoccludable;
-      return float(f_unocc);
+      out.f = float(f_unocc);
+      return out;
     }
 
     // One batch of nr stratified rays: adds to the (weighted) visible and total counts.
@@ -384,6 +178,8 @@ float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, con
       }
       const int seen = engine.visible_many(org, P.normal, dst, Q.normal, m, vis);
       st.rays += std::uint64_t(m);
+      out.rays_cast += m;
+      out.rays_seen += seen;
       for (int t = 0; t < m; ++t) {
         wsum += wgt[t];
         wvis += vis[t] ? wgt[t] : 0.0;
@@ -403,14 +199,32 @@ float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, con
       }
     }
     const double vis_fraction = wsum > 0 ? wvis / wsum : 1.0;
-    return float(f_unocc * vis_fraction);
+    out.f = float(f_unocc * vis_fraction);
+    return out;
   }
 }
+
+namespace {
+
+// F_ij for one pair of patches: receiver i, source j, the pattern seeded by hash(i, j, seed)
+// so that the value does not depend on which row or column asks for it. `quad`: scratch for
+// the receiver pieces (about 750 KB, so the caller allocates it once per row or column, on
+// the heap).
+float pair_form_factor(const FormFactors::Cache &c, const RayEngine &engine, const FormFactorSettings &s, int i,
+                       int j, const OccluderSet::Row &occ, bool occ_of_source, ReceiverIntegral &quad,
+                       RowStats &st) {
+  if (j == i) return 0.0f;
+  const std::uint64_t seed = detail::hash3(std::uint64_t(i), std::uint64_t(j), s.seed);
+  return estimate_pair(c.p[std::size_t(i)], c.p[std::size_t(j)], seed, s, engine, c.coplanar_tolerance, &occ,
+                       occ_of_source, quad, st)
+      .f;
+}
+
 
 // One row: out[j] = F_ij.
 void compute_row(const FormFactors::Cache &c, const RayEngine &engine, const FormFactorSettings &s, int i,
                  float *out, RowStats &st) {
-  const PatchData &P = c.p[i];
+  const Tri &P = c.p[i];
   const OccluderSet::Row occ = c.occluders.row(P.centroid, P.radius, P.normal);
   const auto quad = std::make_unique<ReceiverIntegral>();
   for (int j = 0, n = int(c.p.size()); j < n; ++j) out[j] = pair_form_factor(c, engine, s, i, j, occ, false, *quad, st);
@@ -430,7 +244,7 @@ void FormFactors::column(int i, std::vector<float> &out) const {
   if (i < 0 || std::size_t(i) >= size()) throw std::out_of_range("FormFactors::column: patch index out of range");
   out.assign(size(), 0.0f);
   const Cache &c = *cache_;
-  const PatchData &Q = c.p[std::size_t(i)];
+  const Tri &Q = c.p[std::size_t(i)];
   const OccluderSet::Row occ = c.occluders.row(Q.centroid, Q.radius, Q.normal);
   RowStats st;
   const auto quad = std::make_unique<ReceiverIntegral>();
@@ -439,16 +253,15 @@ void FormFactors::column(int i, std::vector<float> &out) const {
   cache_->rays += st.rays;
 }
 
-double FormFactors::point_to_patch(const Vec3 &p, const Vec3 &n, int j, std::uint64_t salt) const {
-  if (j < 0 || std::size_t(j) >= size())
-    throw std::out_of_range("FormFactors::point_to_patch: patch index out of range");
-  const PatchData &Q = cache_->p[std::size_t(j)];
+double ff::point_to_triangle_visible(const Vec3 &p, const Vec3 &n, const Tri &Q, std::uint64_t seed,
+                                    const FormFactorSettings &s, const RayEngine &engine, int *rays_cast) {
+  *rays_cast = 0;
   const double f = point_to_triangle(p, n, Q.v, Q.normal, 1e-9 * Q.radius);
   if (!(f > 0)) return 0;
-  // Rays to points of j uniform in the solid angle it subtends from p (stratified),
+  // Rays to points of Q uniform in the solid angle it subtends from p (stratified),
   // weighted by cosθ at p: the visible fraction weighted as the form factor is.
-  detail::Rng rng(detail::hash3(salt ^ 0x9f1e2d3c4b5a6978ull, std::uint64_t(j), settings_.seed));
-  const int nr = rays_for(settings_, f);
+  detail::Rng rng(seed);
+  const int nr = rays_for(s, f);
   const double tu = rng.uniform(), tv = rng.uniform();
   Vec3 org[kMaxRays], dst[kMaxRays];
   double wgt[kMaxRays];
@@ -473,20 +286,30 @@ double FormFactors::point_to_patch(const Vec3 &p, const Vec3 &n, int j, std::uin
     dst[m] = y;
     wgt[m++] = w;
   }
-  if (m == 0) {  // j all but edge-on: aim at its centroid
+  if (m == 0) {  // Q all but edge-on: aim at its centroid
     org[0] = p;
     dst[0] = Q.centroid;
     wgt[0] = 1;
     m = 1;
   }
-  rays_.visible_many(org, n, dst, Q.normal, m, vis);
-  cache_->rays += std::uint64_t(m);
+  engine.visible_many(org, n, dst, Q.normal, m, vis);
+  *rays_cast = m;
   double wsum = 0, wvis = 0;
   for (int k = 0; k < m; ++k) {
     wsum += wgt[k];
     wvis += vis[k] ? wgt[k] : 0.0;
   }
   return wsum > 0 ? f * wvis / wsum : f;
+}
+
+double FormFactors::point_to_patch(const Vec3 &p, const Vec3 &n, int j, std::uint64_t salt) const {
+  if (j < 0 || std::size_t(j) >= size())
+    throw std::out_of_range("FormFactors::point_to_patch: patch index out of range");
+  int cast = 0;
+  const double f = point_to_triangle_visible(p, n, cache_->p[std::size_t(j)], point_seed(salt, std::uint64_t(j), settings_.seed),
+                                             settings_, rays_, &cast);
+  cache_->rays += std::uint64_t(cast);
+  return f;
 }
 
 std::vector<float> FormFactors::dense_matrix(FormFactorDiagnostics *diag) const {

@@ -2,6 +2,9 @@
 // points (direct and indirect, with visibility).
 #include "lightwell/radiosity.h"
 
+#include "direct_light.h"
+#include "hierarchical.h"
+
 #include "lightwell/progress.h"
 #include "lightwell/sampling.h"
 
@@ -37,6 +40,61 @@ double solid_angle(const Vec3 &a, const Vec3 &b, const Vec3 &c) {
 
 }  // namespace
 
+Rgb direct::point_light_on_triangle(const PointLight &light, std::size_t l, const Vec3 *tri, const Vec3 &normal,
+                                   double area_m2, std::uint64_t key, std::uint64_t seed, int samples,
+                                   const RayEngine &rays, std::uint64_t *rays_cast, bool *partial) {
+  *partial = false;
+  if (!(normal.dot(light.position_m - tri[0]) > 0)) return Rgb(0, 0, 0);  // behind or in the plane
+  // Unoccluded flux onto the triangle (lm per unit of the light's colour): exact.
+  double flux;
+  if (light.distribution == LightDistribution::Isotropic) {
+    flux = light.intensity_cd * solid_angle(tri[0] - light.position_m, tri[1] - light.position_m,
+                                            tri[2] - light.position_m);
+  } else {
+    flux = light.intensity_cd * M_PI * point_to_polygon(light.position_m, light.axis, tri, 3);
+  }
+  if (!(flux > 0)) return Rgb(0, 0, 0);
+  // Visible share: shadow rays to stratified points, weighted by the local illuminance.
+  detail::Rng rng(detail::hash3(seed, kPointLightSalt ^ l, key));
+  const double ru = rng.uniform(), rv = rng.uniform();
+  double w_all = 0, w_vis = 0;
+  int cast = 0, seen = 0;
+  for (int s = 0; s < samples; ++s) {
+    const Vec3 q = detail::hammersley_on_triangle(tri, s, samples, ru, rv);
+    const Vec3 d = light.position_m - q;
+    const double r2 = d.squaredNorm();
+    const Vec3 dir = d / std::sqrt(r2);
+    const double w = light.intensity_towards_cd(-dir) * std::max(0.0, normal.dot(dir)) / r2;
+    if (!(w > 0)) continue;
+    w_all += w;
+    ++cast;
+    if (rays.visible(q, normal, light.position_m, -dir)) w_vis += w, ++seen;
+  }
+  *rays_cast += std::uint64_t(cast);
+  *partial = seen > 0 && seen < cast;
+  if (!(w_all > 0)) return Rgb(0, 0, 0);
+  return light.color * (flux / area_m2) * (w_vis / w_all);
+}
+
+std::uint64_t direct::grid_point_salt(const std::string &name, std::size_t k) {
+  return detail::hash3(kGridSalt, hash_string(name), k);
+}
+
+Rgb direct::point_lights_at(const Scene &scene, const RayEngine &rays, const Vec3 &p, const Vec3 &n) {
+  Rgb direct(0, 0, 0);
+  for (const PointLight &l : scene.lights) {
+    const Vec3 d = l.position_m - p;
+    const double r2 = d.squaredNorm();
+    if (!(r2 > 0)) continue;
+    const Vec3 dir = d / std::sqrt(r2);
+    const double cos_r = n.dot(dir);
+    if (cos_r <= 0) continue;
+    if (!rays.visible(p, n, l.position_m, -dir)) continue;
+    direct += l.color * (l.intensity_towards_cd(-dir) * cos_r / r2);
+  }
+  return direct;
+}
+
 std::vector<Rgb> point_source_irradiance(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays,
                                          const FormFactorSettings &ff, std::uint64_t *rays_cast) {
   const std::size_t n = mesh.size();
@@ -48,33 +106,9 @@ std::vector<Rgb> point_source_irradiance(const Scene &scene, const PatchMesh &me
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     const Patch &p = mesh[i];
     for (std::size_t l = 0; l < scene.lights.size(); ++l) {
-      const PointLight &light = scene.lights[l];
-      if (!(p.normal.dot(light.position_m - p.v[0]) > 0)) continue;  // behind or in the plane
-      // Unoccluded flux onto the patch (lm per unit of the light's colour): exact.
-      double flux;
-      if (light.distribution == LightDistribution::Isotropic) {
-        flux = light.intensity_cd * solid_angle(p.v[0] - light.position_m, p.v[1] - light.position_m,
-                                                p.v[2] - light.position_m);
-      } else {
-        flux = light.intensity_cd * M_PI * point_to_polygon(light.position_m, light.axis, p.v, 3);
-      }
-      if (!(flux > 0)) continue;
-      // Visible share: shadow rays to stratified points, weighted by the local illuminance.
-      detail::Rng rng(detail::hash3(ff.seed, kPointLightSalt ^ l, i));
-      const double ru = rng.uniform(), rv = rng.uniform();
-      double w_all = 0, w_vis = 0;
-      for (int s = 0; s < samples; ++s) {
-        const Vec3 q = detail::hammersley_on_triangle(p.v, s, samples, ru, rv);
-        const Vec3 d = light.position_m - q;
-        const double r2 = d.squaredNorm();
-        const Vec3 dir = d / std::sqrt(r2);
-        const double w = light.intensity_towards_cd(-dir) * std::max(0.0, p.normal.dot(dir)) / r2;
-        if (!(w > 0)) continue;
-        w_all += w;
-        ++cast[i];
-        if (rays.visible(q, p.normal, light.position_m, -dir)) w_vis += w;
-      }
-      if (w_all > 0) E[i] += light.color * (flux / p.area_m2) * (w_vis / w_all);
+      bool partial = false;
+      E[i] += direct::point_light_on_triangle(scene.lights[l], l, p.v, p.normal, p.area_m2, i, ff.seed, samples, rays,
+                                              &cast[i], &partial);
     }
     progress.add();
   });
@@ -141,8 +175,11 @@ std::vector<Rgb> vertex_values(const PatchMesh &pm, const std::vector<Rgb> &valu
   return out;
 }
 
-GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMesh &mesh, const RayEngine &rays,
-                            const FormFactors &ff, const RadiositySolution &sol) {
+namespace {
+
+// The dense path: every patch's contribution to every point.
+GridResult dense_grid(const Scene &scene, const Grid &grid, const PatchMesh &mesh, const RayEngine &rays,
+                      const FormFactors &ff, const RadiositySolution &sol) {
   GridResult out;
   out.name = grid.name;
   out.points.resize(grid.points.size());
@@ -153,18 +190,8 @@ GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMes
     PointIlluminance &pi = out.points[k];
     pi.position_m = gp.position_m;
     pi.normal = gp.normal;
-    Rgb direct(0, 0, 0), indirect(0, 0, 0);
-    for (const PointLight &l : scene.lights) {
-      const Vec3 d = l.position_m - gp.position_m;
-      const double r2 = d.squaredNorm();
-      if (!(r2 > 0)) continue;
-      const Vec3 dir = d / std::sqrt(r2);
-      const double cos_r = gp.normal.dot(dir);
-      if (cos_r <= 0) continue;
-      if (!rays.visible(gp.position_m, gp.normal, l.position_m, -dir)) continue;
-      direct += l.color * (l.intensity_towards_cd(-dir) * cos_r / r2);
-    }
-    const std::uint64_t salt = detail::hash3(kGridSalt, hash_string(grid.name), k);
+    Rgb direct = direct::point_lights_at(scene, rays, gp.position_m, gp.normal), indirect(0, 0, 0);
+    const std::uint64_t salt = direct::grid_point_salt(grid.name, k);
     for (std::size_t j = 0; j < n; ++j) {
       const Rgb &B = sol.radiosity[j], &E = sol.emission[j];
       if (B.maxCoeff() <= 0) continue;
@@ -179,6 +206,15 @@ GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMes
     pi.indirect_lx = luminance_y(indirect);
     progress.add();
   });
+  return out;
+}
+
+}  // namespace
+
+GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMesh &mesh, const RayEngine &rays,
+                            const FormFactors &ff, const RadiositySolution &sol) {
+  GridResult out = sol.hierarchy ? hr::grid_from_hierarchy(scene, grid, *sol.hierarchy, rays)
+                                 : dense_grid(scene, grid, mesh, rays, ff, sol);
   if (!out.points.empty()) {
     double sum = 0;
     out.e_min_lx = out.e_max_lx = out.points[0].total_lx();

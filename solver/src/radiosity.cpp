@@ -2,7 +2,8 @@
 // float matrix, Eigen's LU for validation, and matrix-free progressive refinement.
 #include "lightwell/radiosity.h"
 
-#include "lightwell/progress.h"
+#include "convergence.h"
+#include "hierarchical.h"
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
@@ -17,29 +18,6 @@
 namespace lw {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Convergence as progress: the fall of a residual from its first value to the tolerance,
-// on a log scale, in thousandths.
-class ConvergenceProgress {
-public:
-  ConvergenceProgress(const std::string &stage, double first, double target)
-      : progress_(stage, 1000), log_first_(std::log(std::max(first, 1e-300))),
-        log_target_(std::log(std::max(target, 1e-300))) {}
-  void update(double residual) {
-    if (!(log_first_ > log_target_)) return;
-    const double frac = (log_first_ - std::log(std::max(residual, 1e-300))) / (log_first_ - log_target_);
-    const std::size_t want = std::size_t(std::clamp(frac, 0.0, 1.0) * 1000);
-    if (want > shown_) progress_.add(want - shown_), shown_ = want;
-  }
-
-private:
-  Progress progress_;
-  double log_first_, log_target_;
-  std::size_t shown_ = 0;
-};
 
 // Per-channel vectors in double: the solve accumulates in double whatever F is stored in.
 struct Channels {
@@ -94,33 +72,49 @@ double relative_residual(const System &s, const std::vector<float> &F, const Cha
   return worst;
 }
 
+// Gauss-Seidel or Jacobi sweeps. The residual comes from the sweep itself: each row's
+// update B_i' − B_i is its residual r_i = E'_i + ρ_i (F B)_i − B_i as the sweep meets it
+// (Jacobi: of the previous iterate exactly; Gauss-Seidel: with the rows before it already
+// updated), so that convergence costs no second pass over the matrix.
 void gather_sweeps(const System &s, const std::vector<float> &F, bool jacobi, const SolveSettings &st,
                    RadiositySolution &sol, Channels &B) {
   B = s.e0;
   Channels next = B;
-  ConvergenceProgress progress(jacobi ? "solve (Jacobi)" : "solve (Gauss-Seidel)",
-                               relative_residual(s, F, B), st.tolerance);
+  std::vector<double> res(s.n * 3), flux(s.n * 3);
+  auto relative = [&] {  // serial sums: the same order whatever the threads
+    double worst = 0;
+    for (int k = 0; k < 3; ++k) {
+      double r = 0, b = 0;
+      for (std::size_t i = 0; i < s.n; ++i) r += res[3 * i + k], b += flux[3 * i + k];
+      if (b > 0) worst = std::max(worst, r / b);
+    }
+    return worst;
+  };
+  auto update = [&](std::size_t i, Channels &out) {
+    double g[3];
+    gather(F.data() + i * s.n, B, s.n, g);
+    for (int k = 0; k < 3; ++k) {
+      const double b = s.e0.c[k][i] + s.rho.c[k][i] * g[k];
+      res[3 * i + k] = s.area[i] * std::abs(b - B.c[k][i]);
+      flux[3 * i + k] = s.area[i] * std::abs(b);
+      out.c[k][i] = b;
+    }
+  };
+  std::unique_ptr<ConvergenceProgress> progress;
   for (int it = 1; it <= st.max_iterations; ++it) {
     if (jacobi) {
-      tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
-        const float *row = F.data() + i * s.n;
-        double g[3];
-        gather(row, B, s.n, g);
-        for (int k = 0; k < 3; ++k) next.c[k][i] = s.e0.c[k][i] + s.rho.c[k][i] * g[k];
-      });
+      tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) { update(i, next); });
       std::swap(B, next);
     } else {
       // Gauss-Seidel is sequential in i by nature; each row's dot product is the work.
-      for (std::size_t i = 0; i < s.n; ++i) {
-        const float *row = F.data() + i * s.n;
-        double g[3];
-        gather(row, B, s.n, g);
-        for (int k = 0; k < 3; ++k) B.c[k][i] = s.e0.c[k][i] + s.rho.c[k][i] * g[k];
-      }
+      for (std::size_t i = 0; i < s.n; ++i) update(i, B);
     }
     sol.iterations = it;
-    sol.residual = relative_residual(s, F, B);
-    progress.update(sol.residual);
+    sol.residual = relative();
+    if (!progress)
+      progress = std::make_unique<ConvergenceProgress>(jacobi ? "solve (Jacobi)" : "solve (Gauss-Seidel)",
+                                                       sol.residual, st.tolerance);
+    progress->update(sol.residual);
     if (sol.residual <= st.tolerance) {
       sol.converged = true;
       return;
@@ -282,7 +276,9 @@ SolveMethod parse_method(const std::string &name) {
   if (name == "jacobi") return SolveMethod::Jacobi;
   if (name == "progressive") return SolveMethod::Progressive;
   if (name == "direct") return SolveMethod::Direct;
-  throw std::invalid_argument("unknown method \"" + name + "\" (auto, gauss-seidel, jacobi, progressive, direct)");
+  if (name == "hierarchical") return SolveMethod::Hierarchical;
+  throw std::invalid_argument("unknown method \"" + name +
+                              "\" (auto, hierarchical, gauss-seidel, jacobi, progressive, direct)");
 }
 
 const char *method_name(SolveMethod m) {
@@ -292,6 +288,7 @@ const char *method_name(SolveMethod m) {
     case SolveMethod::Jacobi: return "jacobi";
     case SolveMethod::Progressive: return "progressive";
     case SolveMethod::Direct: return "direct";
+    case SolveMethod::Hierarchical: return "hierarchical";
   }
   return "?";
 }
@@ -301,6 +298,17 @@ RadiositySolution solve_radiosity(const Scene &scene, const PatchMesh &mesh, con
   RadiositySolution sol;
   const std::size_t n = mesh.size();
   if (n == 0) throw std::runtime_error("the scene has no patches to solve");
+  const double matrix_bytes = double(n) * double(n) * sizeof(float);
+  const bool fits = matrix_bytes <= st.memory_budget_gib * double(1ull << 30);
+  SolveMethod method = st.method;
+  if (method == SolveMethod::Auto)
+    method = n > kAutoHierarchicalPatches ? SolveMethod::Hierarchical
+             : fits                       ? SolveMethod::GaussSeidel
+                                          : SolveMethod::Hierarchical;
+  if (method == SolveMethod::Hierarchical) {
+    solve_hierarchical(scene, mesh, rays, st, sol);
+    return sol;
+  }
   System s;
   s.n = n;
   s.area.resize(n);
@@ -321,15 +329,11 @@ RadiositySolution solve_radiosity(const Scene &scene, const PatchMesh &mesh, con
   for (std::size_t i = 0; i < n; ++i) s.e0.set(i, sol.emission[i] + s.rho.at(i) * sol.direct_points_lx[i]);
   sol.stages.push_back({"point sources", seconds_since(t)});
 
-  const double matrix_bytes = double(n) * double(n) * sizeof(float);
-  const bool fits = matrix_bytes <= st.memory_budget_gib * double(1ull << 30);
-  SolveMethod method = st.method;
-  if (method == SolveMethod::Auto) method = fits ? SolveMethod::GaussSeidel : SolveMethod::Progressive;
   if (method != SolveMethod::Progressive && !fits) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "method %s needs the dense %zu x %zu form-factor matrix (%.2f GiB), over the memory "
-                  "budget of %.2f GiB: use --method progressive or raise the budget",
+                  "budget of %.2f GiB: use --method hierarchical or raise the budget",
                   method_name(method), n, n, matrix_bytes / double(1ull << 30), st.memory_budget_gib);
     throw std::runtime_error(buf);
   }

@@ -9,3 +9,9 @@ target_link_libraries(radiosity_tests PRIVATE lightwell::solver)
 lightwell_test(solve_cli_tests solve_cli_test.cpp)
 target_link_libraries(solve_cli_tests PRIVATE nlohmann_json::nlohmann_json VTK::IOXML VTK::CommonDataModel)
 add_dependencies(solve_cli_tests lightwell)
+
+# Hierarchical radiosity: the hierarchy's invariants and the oracle's pieces (private
+# headers), and the method against the dense solve and the closed forms.
+lightwell_test(hierarchy_tests hierarchy_test.cpp)
+target_include_directories(hierarchy_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${CMAKE_SOURCE_DIR}/solver/src)
+target_link_libraries(hierarchy_tests PRIVATE lightwell::solver TBB::tbb)

@@ -108,13 +108,15 @@ struct MeshingSettings {
 };
 
 struct SolverSettings {
-  std::string method = "auto";       // auto | gauss-seidel | jacobi | progressive | direct
+  std::string method = "auto";       // auto | hierarchical | gauss-seidel | jacobi | progressive | direct
   double tolerance = 1e-5;           // relative residual of the gathering methods
   double progressive_tolerance = 1e-3;  // progressive: stop when unshot flux < this × emitted
   int rays_per_pair = 16;            // visibility rays per patch pair, 4..32
   std::uint64_t seed = 1;
-  double memory_budget_gib = 2.0;    // dense matrix budget
+  double memory_budget_gib = 2.0;    // dense matrix or hierarchical links budget
   int max_iterations = 1000;
+  double link_tolerance = 0.01;      // hierarchical: τ, a link's flux error over a mean patch's flux
+  double min_element_m = 0;          // hierarchical: smallest element edge (m); 0: max_edge_m / 4
 };
 
 struct Scene {

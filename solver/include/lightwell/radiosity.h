@@ -10,14 +10,29 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace lw {
 
-enum class SolveMethod { Auto, GaussSeidel, Jacobi, Progressive, Direct };
+enum class SolveMethod { Auto, GaussSeidel, Jacobi, Progressive, Direct, Hierarchical };
 SolveMethod parse_method(const std::string &name);  // throws std::invalid_argument
 const char *method_name(SolveMethod m);
+
+// Hierarchical radiosity with clustering (docs/hierarchical.md).
+struct HierarchicalSettings {
+  // τ: a link may carry wrongly at most ε = τ × Σ_i A_i B_i / N, the mean flux of a patch (lm).
+  double link_tolerance = 0.01;
+  // Elements below the patches split while their longest edge is at least twice this (m);
+  // 0: a quarter of the scene's max_edge_m.
+  double min_element_m = 0;
+  int max_passes = 6;  // refine → solve passes at most
+};
+
+// Past this many patches, `auto` solves hierarchically: there it is faster than the dense
+// solve at equal accuracy (docs/hierarchical.md, "Choosing the method").
+constexpr std::size_t kAutoHierarchicalPatches = 2000;
 
 struct SolveSettings {
   SolveMethod method = SolveMethod::Auto;
@@ -30,6 +45,7 @@ struct SolveSettings {
   double memory_budget_gib = 2.0;       // dense float matrix budget; past it, progressive
   bool ambient = false;                 // progressive: add the ambient term to the result
   FormFactorSettings form_factors;
+  HierarchicalSettings hierarchical;
 };
 
 struct StageTime {
@@ -45,6 +61,22 @@ struct EnergyBalance {
     return emitted_lm > 0 ? std::abs(absorbed_lm + escaped_lm - emitted_lm) / emitted_lm : 0.0;
   }
 };
+
+// What the hierarchical method built and how its time went.
+struct HierarchyStats {
+  std::size_t clusters = 0, elements = 0, leaves = 0;  // elements: patches and the pieces split below them
+  std::size_t links = 0, element_links = 0, kernel_links = 0, partial_links = 0;
+  std::uint64_t hidden_pairs = 0;   // pairs found hidden, dropped once and never refined
+  std::uint64_t pairs_evaluated = 0;
+  double link_bytes = 0;            // links, their coefficients and adjacency
+  double epsilon_lm = 0;            // the final pass's ε
+  double link_tolerance = 0;        // τ as used (raised if the memory budget asked)
+  double min_element_m = 0;
+  int passes = 0;
+  double refine_seconds = 0, visibility_thread_seconds = 0, solve_seconds = 0;
+};
+
+struct HierarchicalSolve;  // the hierarchy as solved, for grids (opaque)
 
 struct RadiositySolution {
   std::vector<Rgb> emission;           // E_i: own exitance (lm/m²)
@@ -63,6 +95,16 @@ struct RadiositySolution {
   EnergyBalance energy;
   std::vector<StageTime> stages;
   double matrix_bytes = 0;  // dense matrix memory (0 when matrix-free)
+  std::vector<std::string> warnings;  // what the solve noticed but could go on with
+
+  // Hierarchical: the leaves that the per-patch arrays above refer to, where refinement split
+  // patches (null: they are the input mesh's patches), and the hierarchy, which grids gather
+  // from. Both refer to the input mesh, which must outlive them.
+  std::shared_ptr<const PatchMesh> leaves;
+  std::shared_ptr<const HierarchicalSolve> hierarchy;
+  HierarchyStats hierarchy_stats;
+  // The patches of the per-patch arrays: the leaves, or else `input`.
+  const PatchMesh &patches(const PatchMesh &input) const { return leaves ? *leaves : input; }
 };
 
 // Solves the scene's radiosity on `mesh`. Throws std::runtime_error on no convergence
@@ -98,7 +140,9 @@ struct GridResult {
 };
 
 // Illuminance at a grid's points: direct from point sources and emitters (own exitance E_j),
-// indirect from every patch's reflected exitance B_j − E_j, both with visibility.
+// indirect from every patch's reflected exitance B_j − E_j, both with visibility. A
+// hierarchical solution gathers from its hierarchy, each node at the level the point needs;
+// any other from every patch (`mesh` is the input mesh either way).
 GridResult grid_illuminance(const Scene &scene, const Grid &grid, const PatchMesh &mesh,
                             const RayEngine &rays, const FormFactors &ff, const RadiositySolution &sol);
 
@@ -114,6 +158,7 @@ struct BakedSolution {
   std::vector<int> face_material, face_surface;
   std::vector<Rgb> face_radiosity, face_emission, face_irradiance_lx, vertex_radiosity;
 };
+// `mesh`: the input mesh; a hierarchical solution bakes its leaves.
 BakedSolution bake(const Scene &scene, const PatchMesh &mesh, const RadiositySolution &sol);
 void write_baked(const std::string &path, const BakedSolution &b);
 BakedSolution read_baked(const std::string &path);  // throws InputError

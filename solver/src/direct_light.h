@@ -1,0 +1,29 @@
+// Direct light from point sources, per triangle and per measurement point: the kernels that
+// the dense path (lighting.cpp) and the hierarchical one (hierarchical_lighting.cpp) share,
+// so that both compute a patch's direct light identically. Private to solver/src.
+#pragma once
+
+#include "lightwell/form_factors.h"
+
+#include <cstdint>
+#include <string>
+
+namespace lw::direct {
+
+// Point light `light` (index `l` in the scene)'s illuminance on a triangle (corners `tri`,
+// unit normal, area in m²), averaged over it, with visibility (lx per channel): exact solid
+// angle (isotropic) or projected solid angle (Lambertian) times the visible share of
+// `samples` shadow rays to stratified points, seeded by (seed, l, key). `rays` counts the
+// rays; `partial` says whether they disagreed (a shadow boundary crosses the triangle).
+Rgb point_light_on_triangle(const PointLight &light, std::size_t l, const Vec3 *tri, const Vec3 &normal,
+                            double area_m2, std::uint64_t key, std::uint64_t seed, int samples,
+                            const RayEngine &rays, std::uint64_t *rays_cast, bool *partial);
+
+// The point lights' illuminance at p facing n, a shadow ray each (lx per channel).
+Rgb point_lights_at(const Scene &scene, const RayEngine &rays, const Vec3 &p, const Vec3 &n);
+
+// The salt of grid point k's rays, for the grid named `name` (dense and hierarchical grids
+// alike, so that a point's rays to a patch are the same either way).
+std::uint64_t grid_point_salt(const std::string &name, std::size_t k);
+
+}  // namespace lw::direct

@@ -1,0 +1,269 @@
+// Light at the leaves and at measurement points through the hierarchy (hierarchical.h):
+// point sources, whose rays prove whole clusters hidden; and grids, which gather from each
+// node at the level the point needs.
+#include "hierarchical.h"
+
+#include "direct_light.h"
+#include "ff_kernels.h"
+
+#include "lightwell/progress.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace lw::hr {
+
+namespace {
+
+// A cluster of at least this many patches is tested for being hidden from a light.
+constexpr std::uint32_t kCullPatches = 8;
+constexpr int kCullRaysMin = 16, kCullRaysMax = 64;
+constexpr std::uint64_t kCullSalt = 0x63756c6c6c697421ull;    // "culllit!"
+constexpr std::uint64_t kGridNodeSalt = 0x677269646e6f6465ull;  // "gridnode"
+constexpr std::uint64_t kSubSalt = 0x7375622d656c656dull;     // "sub-elem"
+
+// Gathering at a point: a node's kernel needs it this far: r ≥ kSeparation ρ.
+constexpr double kSeparation = 1.5;
+constexpr double kIntegral = 10;  // as links.cpp: remainder of the moment kernel, kIntegral (ρ/r)⁴
+constexpr int kMinRays = 4, kMaxRays = 64;
+constexpr double kPartialShare = 0.05;  // as links.cpp
+constexpr double kGridShare = 0.1;
+
+// Whether every point of group g lies behind (or in) the plane through p with normal n as
+// seen from p: the group cannot face p.
+bool group_faces(const Group &g, const Vec3 &p) {
+  const double s = std::sin(g.spread_rad);
+  return g.normal.dot(p - g.centroid_m) + g.radius_m * s + s * ((p - g.centroid_m).norm() + g.radius_m) > 0;
+}
+
+
+
+// No ray from the light reaches any of m points drawn over the node's area (those facing it).
+bool hidden_from(const Hierarchy &h, std::uint32_t id, const PointLight &light, std::size_t l, std::uint64_t seed,
+                 const RayEngine &rays, std::uint64_t *cast) {
+  const Node &nd = h.node(id);
+  const int m = std::clamp(int(nd.leaf_end - nd.leaf_begin), kCullRaysMin, kCullRaysMax);
+  detail::Rng rng(detail::hash3(seed, kCullSalt ^ l, id));
+  const double ru = rng.uniform(), rv = rng.uniform();
+  int valid = 0;
+  const std::uint64_t off = rng.next() >> 40;
+  for (int k = 0; k < 2 * m && valid < m; ++k) {
+    double u, v, w;
+    detail::hammersley(k, 2 * m, ru, rv, &u, &v);
+    Vec3 n;
+    const Vec3 q = h.sample(id, std::uint64_t(k) + off, u, v, &n, &w);
+    const Vec3 d = light.position_m - q;
+    const double r2 = d.squaredNorm();
+    if (!(r2 > 0)) continue;
+    const Vec3 dir = d / std::sqrt(r2);
+    if (!(light.intensity_towards_cd(-dir) * n.dot(dir) > 0)) continue;
+    ++valid;
+    ++*cast;
+    if (rays.visible(q, n, light.position_m, -dir)) return false;
+  }
+  return valid > 0;
+}
+
+}  // namespace
+
+PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine &rays, const FormFactorSettings &ff) {
+  const std::size_t n = h.patch_count();
+  PatchDirect out;
+  out.lx.assign(n, Rgb::Zero());
+  out.partial.assign(n, 0);
+  out.light_begin.assign(n + 1, 0);
+  if (scene.lights.empty()) return out;
+  const int samples = std::max(1, ff.rays_per_pair);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> reached;  // (patch, light)
+  Progress progress("point sources", scene.lights.size());
+  for (std::size_t l = 0; l < scene.lights.size(); ++l) {
+    const PointLight &light = scene.lights[l];
+    // Down the tree, level by level: clusters behind the light or hidden from it stop.
+    std::vector<std::uint32_t> frontier{h.root()}, patches;
+    while (!frontier.empty()) {
+      std::vector<std::vector<std::uint32_t>> next(frontier.size());
+      std::vector<std::uint64_t> cast(frontier.size(), 0);
+      tbb::parallel_for(std::size_t(0), frontier.size(), [&](std::size_t i) {
+        const std::uint32_t id = frontier[i];
+        const Node &nd = h.node(id);
+        if (nd.is_element()) {
+          next[i].push_back(id | 0x80000000u);  // a patch: evaluate it
+          return;
+        }
+        bool faces = false;
+        for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count && !faces; ++g)
+          faces = group_faces(h.group(g), light.position_m);
+        if (!faces) return;
+        if (nd.leaf_end - nd.leaf_begin >= kCullPatches && hidden_from(h, id, light, l, ff.seed, rays, &cast[i]))
+          return;
+        for (int k = 0; k < nd.child_count; ++k) next[i].push_back(h.child(nd, k));
+      });
+      frontier.clear();
+      for (std::size_t i = 0; i < next.size(); ++i) {
+        out.rays += cast[i];
+        for (std::uint32_t id : next[i]) {
+          if (id & 0x80000000u) patches.push_back(id & 0x7fffffffu);
+          else frontier.push_back(id);
+        }
+      }
+    }
+    // At the patches: lighting.cpp's kernel with the dense seeds.
+    std::vector<Rgb> e(patches.size());
+    std::vector<std::uint8_t> partial(patches.size());
+    std::vector<std::uint64_t> cast(patches.size(), 0);
+    tbb::parallel_for(std::size_t(0), patches.size(), [&](std::size_t k) {
+      const Patch &p = h.mesh()[patches[k]];
+      bool part = false;
+      e[k] = direct::point_light_on_triangle(light, l, p.v, p.normal, p.area_m2, patches[k], ff.seed, samples, rays,
+                                             &cast[k], &part);
+      partial[k] = part;
+    });
+    for (std::size_t k = 0; k < patches.size(); ++k) {
+      out.rays += cast[k];
+      if (!(e[k].maxCoeff() > 0)) continue;
+      out.lx[patches[k]] += e[k];
+      out.partial[patches[k]] |= partial[k];
+      reached.emplace_back(patches[k], std::uint32_t(l));
+    }
+    progress.add();
+  }
+  std::sort(reached.begin(), reached.end());
+  for (const auto &pl : reached) ++out.light_begin[pl.first + 1];
+  for (std::size_t i = 0; i < n; ++i) out.light_begin[i + 1] += out.light_begin[i];
+  out.light.reserve(reached.size());
+  for (const auto &pl : reached) out.light.push_back(pl.second);
+  return out;
+}
+
+GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const HierarchicalSolve &hs,
+                               const RayEngine &rays) {
+  const Hierarchy &h = hs.h;
+  GridResult out;
+  out.name = grid.name;
+  out.points.resize(grid.points.size());
+  // A node's contribution may be wrong by this much (lx): a tenth of the links' tolerance,
+  // relative to the scene's mean illuminance (a point sums fewer contributions than a patch,
+  // and it is what users read).
+  const double eps = kGridShare * hs.link_tolerance * hs.mean_irradiance_lx;
+  const FormFactorSettings &ff = hs.form_factors;
+  Progress progress("grid " + grid.name, grid.points.size());
+  tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
+    const GridPoint &gp = grid.points[k];
+    const Vec3 &x = gp.position_m, &nx = gp.normal;
+    PointIlluminance &pi = out.points[k];
+    pi.position_m = x;
+    pi.normal = nx;
+    Rgb direct = direct::point_lights_at(scene, rays, x, nx), indirect(0, 0, 0);
+    const std::uint64_t salt = direct::grid_point_salt(grid.name, k);
+    Group at;  // the point as a group of unit area
+    at.normal = nx;
+    at.centroid_m = x;
+    at.area_m2 = 1;
+    std::vector<std::uint32_t> stack{h.root()};
+    while (!stack.empty()) {
+      const std::uint32_t id = stack.back();
+      stack.pop_back();
+      const Node &nd = h.node(id);
+      auto open = [&] {
+        for (int c = nd.child_count - 1; c >= 0; --c) stack.push_back(h.child(nd, c));
+      };
+      if (nd.is_element() && nd.is_leaf()) {  // as the dense grid: contour integral and rays
+        const Rgb &B = hs.group_b[nd.group_begin], &E = hs.group_e[nd.group_begin];
+        if (B.maxCoeff() <= 0) continue;
+        const std::array<Vec3, 3> t = h.triangle(h.ref(id));
+        const Vec3 &normal = h.group(nd.group_begin).normal;
+        const ff::Tri tri = ff::Tri::make(t.data(), normal, nd.area_m2);
+        const std::uint64_t key = nd.depth == 0 ? std::uint64_t(nd.patch) : (h.ref(id) ^ kSubSalt);
+        int cast = 0;
+        const double f = ff::point_to_triangle_visible(x, nx, tri, ff::point_seed(salt, key, ff.seed), ff, rays, &cast);
+        if (f <= 0) continue;
+        direct += f * E;
+        indirect += f * (B - E).max(0.0);
+        continue;
+      }
+      const double r = (nd.centre_m - x).norm();
+      if (r < kSeparation * nd.radius_m) {
+        open();
+        continue;
+      }
+      // The node's groups as sources: the moment-corrected kernel of their mean, and their
+      // first moments (radiosity that is not even over a group); the oracle's error is what
+      // that leaves of the kernel's variation over them, and the kernel's remainder.
+      double F[kMaxGroups] = {}, e_unocc = 0, err = 0;
+      Vec3 grad[kMaxGroups];
+      bool straddle = false;
+      const double integral = kIntegral * std::pow(nd.radius_m / r, 4);
+      for (int g = 0; g < nd.group_count; ++g) {
+        const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
+        const Group &G = h.group(gi);
+        const double tol_g = G.radius_m * std::sin(G.spread_rad);
+        const auto [lo, hi] = heights(G, nx, x);
+        const double above = G.normal.dot(x - G.centroid_m);
+        if (hi <= 0 || above <= tol_g) continue;  // behind the point, or the point behind it
+        if (lo < 0 || above - tol_g < G.radius_m * 1e-9) straddle = true;
+        F[g] = group_kernel(at, G);
+        grad[g] = kernel_gradient(at, G);
+        const double e = F[g] * luminance_y(hs.group_b[gi]);
+        e_unocc += e;
+        err += e * (integral + kernel_residual(G, x, nx));
+      }
+      if (straddle) {
+        open();
+        continue;
+      }
+      if (!(e_unocc > 0)) continue;
+      if (err > eps || e_unocc > kMaxRays * eps) {
+        open();
+        continue;
+      }
+      // Visibility of the node from the point: rays to points drawn over it by radix
+      // descent, each weighted by the kernel; n = E/ε of them (the Laplace bound, as links).
+      const int nr = std::clamp(int(std::ceil(e_unocc / eps)), kMinRays, kMaxRays);
+      detail::Rng rng(detail::hash3(salt, kGridNodeSalt ^ id, ff.seed));
+      const std::uint64_t off = rng.next() >> 40;
+      const double su = rng.uniform(), sv = rng.uniform();
+      double wsum = 0, wvis = 0;
+      int valid = 0, seen = 0;
+      for (int s = 0; s < 2 * nr && valid < nr; ++s) {
+        double u, v;
+        detail::hammersley(s, 2 * nr, su, sv, &u, &v);
+        Vec3 ny;
+        double wy;
+        const Vec3 y = h.sample(id, std::uint64_t(s) + off, u, v, &ny, &wy);
+        const Vec3 d = y - x;
+        const double r2 = d.squaredNorm();
+        const double w = wy * std::max(0.0, nx.dot(d)) * std::max(0.0, -ny.dot(d)) / (r2 * r2);
+        if (!(w > 0)) continue;
+        ++valid;
+        const bool vis = rays.visible(x, nx, y, ny);
+        seen += vis;
+        wsum += w;
+        wvis += vis ? w : 0.0;
+      }
+      if (valid == 0 || (seen > 0 && seen < valid && e_unocc > kPartialShare * eps)) {
+        open();
+        continue;
+      }
+      if (seen == 0) continue;
+      const double vis = wvis / wsum;
+      for (int g = 0; g < nd.group_count; ++g) {
+        if (!(F[g] > 0)) continue;
+        const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
+        const Rgb b = F[g] * hs.group_b[gi] + (grad[g].transpose() * hs.group_b1[gi]).transpose().array() / M_PI;
+        const Rgb e = F[g] * hs.group_e[gi] + (grad[g].transpose() * hs.group_e1[gi]).transpose().array() / M_PI;
+        direct += vis * e.max(0.0);
+        indirect += vis * (b - e).max(0.0);
+      }
+    }
+    pi.direct_rgb = direct;
+    pi.indirect_rgb = indirect;
+    pi.direct_lx = luminance_y(direct);
+    pi.indirect_lx = luminance_y(indirect);
+    progress.add();
+  });
+  return out;
+}
+
+}  // namespace lw::hr

@@ -1,0 +1,584 @@
+// Links and their oracle (links.h, docs/hierarchical.md): how a pair of nodes is judged,
+// split or accepted, and how its coefficients and visibility are estimated.
+#include "links.h"
+
+#include "ff_kernels.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+namespace lw::hr {
+
+namespace {
+
+// Kernel links need their bounding spheres this far apart: r ≥ kSeparation (ρ_a + ρ_b).
+constexpr double kSeparation = 1.5;
+// The remainder of the moment-corrected kernel, relative: kIntegral (s/r)⁴, s = ρ_a + ρ_b.
+constexpr double kIntegral = 10;
+// An element splits under an unoccluded link only where its irradiance varies by more than
+// its mean across it (corners, close sources); under a partly hidden one, always.
+constexpr double kStrongVariation = 1.0;
+// A partly hidden link spreads its mean visibility over the nodes it joins, lighting what
+// its rays found in shadow: with a cluster on a side it may carry at most this share of ε,
+// so that such links refine to the elements near shadow boundaries.
+constexpr double kPartialShare = 0.05;
+// Visibility rays of a kernel link: Φ/ε, within [kMinRays, kMaxRays] (see evaluate()).
+constexpr int kMinRays = 4;
+// A penumbra's visible fraction from kPenumbraRays Φ/ε rays, at most kMaxPenumbraRays.
+constexpr double kPenumbraRays = 16;
+constexpr int kMaxPenumbraRays = 256;
+constexpr int kMaxRays = 64;
+constexpr std::uint64_t kElementSalt = 0x656c656d656e7473ull;  // "elements"
+constexpr std::uint64_t kKernelSalt = 0x6b65726e656c7321ull;   // "kernel!"
+
+using Clock = std::chrono::steady_clock;
+
+// A node as the oracle sees it: its geometry, groups and current radiosity estimate.
+struct View {
+  NodeRef ref = 0;
+  std::uint32_t id = kNone;  // kNone: an element that is not yet a node
+  bool cluster = false, splittable = false;
+  Vec3 centre{0, 0, 0};
+  double radius = 0, area = 0;
+  const Group *groups = nullptr;
+  int ng = 0;
+  Group own;  // an element that is not a node
+  std::array<Vec3, 3> tri;
+  Vec3 normal{0, 0, 1};
+  double b[kMaxGroups] = {};  // mean radiosity of each group, Y (lm/m²)
+  double tol = 1;             // the share of ε for links into it (Estimate::tolerance)
+};
+
+double longest_edge(const std::array<Vec3, 3> &t) {
+  return std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
+}
+
+double sym(const Moment &m, const Vec3 &u, const Vec3 &v) {  // uᵀ M v
+  return m[0] * u.x() * v.x() + m[1] * u.y() * v.y() + m[2] * u.z() * v.z() +
+         m[3] * (u.x() * v.y() + u.y() * v.x()) + m[4] * (u.x() * v.z() + u.z() * v.x()) +
+         m[5] * (u.y() * v.z() + u.z() * v.y());
+}
+
+// The point kernel (n_x·d)(−n_y·d)/|d|⁴, d = y − x, clamped.
+double point_kernel(const Vec3 &x, const Vec3 &nx, const Vec3 &y, const Vec3 &ny) {
+  const Vec3 d = y - x;
+  const double s = d.squaredNorm();
+  return std::max(0.0, nx.dot(d)) * std::max(0.0, -ny.dot(d)) / (s * s);
+}
+
+}  // namespace
+
+Vec3 kernel_gradient(const Group &g, const Group &h) {
+  const Vec3 a = g.normal, b = -h.normal, d = h.centroid_m - g.centroid_m;
+  const double s = d.squaredNorm(), p = a.dot(d), q = b.dot(d);
+  if (!(s > 0) || p <= 0 || q <= 0) return Vec3::Zero();
+  return (a * q + b * p) / (s * s) - (4 * p * q / (s * s * s)) * d;
+}
+
+double kernel_residual(const Group &r, const Vec3 &y, const Vec3 &ny) {
+  const double k0 = point_kernel(r.centroid_m, r.normal, y, ny);
+  if (!(k0 > 0)) return 1;
+  Group at;  // the far end as a group, for its gradient
+  at.normal = ny;
+  at.centroid_m = y;
+  const Vec3 grad_x = -kernel_gradient(r, at);  // ∇ of k with respect to the point of r
+  Vec3 u = y - r.centroid_m;
+  u -= u.dot(r.normal) * r.normal;
+  if (!(u.squaredNorm() > 1e-24 * (y - r.centroid_m).squaredNorm())) u = r.normal.unitOrthogonal();
+  u.normalize();
+  const Vec3 v = r.normal.cross(u);
+  double worst = 0;
+  for (const Vec3 &off : {u, Vec3(-u), v, Vec3(-v)}) {
+    const Vec3 delta = double(r.radius_m) * off;
+    const double k = point_kernel(r.centroid_m + delta, r.normal, y, ny);
+    worst = std::max(worst, std::abs(k - (k0 + grad_x.dot(delta))));
+  }
+  return worst / k0 + 2 * std::sin(double(r.spread_rad));
+}
+
+void RefineStats::operator+=(const RefineStats &o) {
+  evaluated += o.evaluated;
+  element_links += o.element_links;
+  kernel_links += o.kernel_links;
+  partial_links += o.partial_links;
+  hidden += o.hidden;
+  splits += o.splits;
+  rays += o.rays;
+  visibility_seconds += o.visibility_seconds;
+}
+
+double group_kernel(const Group &g, const Group &h) {
+  // k(d) = (a·d)(b·d)/|d|⁴ with a = n_g, b = −n_h, d = c_h − c_g; its mean over the two
+  // groups is k + ½ tr(∇²k Σ), Σ = Σ_g + Σ_h, with
+  // ∇²k = (abᵀ + baᵀ)/s² − 4(q adᵀ + p bdᵀ + q daᵀ + p dbᵀ)/s³ + 24pq ddᵀ/s⁴ − 4pq I/s³,
+  // s = |d|², p = a·d, q = b·d.
+  const Vec3 a = g.normal, b = -h.normal, d = h.centroid_m - g.centroid_m;
+  const double s = d.squaredNorm();
+  if (!(s > 0)) return 0;
+  const double p = a.dot(d), q = b.dot(d);
+  if (p <= 0 || q <= 0) return 0;
+  Moment m = g.moment;
+  for (int k = 0; k < 6; ++k) m[k] += h.moment[k];
+  const double trace = double(m[0]) + m[1] + m[2];
+  const double s2 = s * s, s3 = s2 * s;
+  const double tr_h = 2 * sym(m, a, b) / s2 - 8 * (q * sym(m, a, d) + p * sym(m, b, d)) / s3 +
+                      24 * p * q * sym(m, d, d) / (s3 * s) - 4 * p * q * trace / s3;
+  const double k = p * q / s2 + 0.5 * tr_h;
+  return std::max(0.0, k) * g.area_m2 * h.area_m2 * ff::kInvPi;
+}
+
+struct Refiner::Work {
+  std::vector<std::pair<NodeRef, NodeRef>> pending;
+  RefineOutput out;
+  ff::ReceiverIntegral *quad = nullptr;
+};
+
+namespace {
+
+struct Scratch {
+  std::unique_ptr<ff::ReceiverIntegral> quad = std::make_unique<ff::ReceiverIntegral>();
+};
+
+// The children of a node, as references.
+void children_of(const Hierarchy &h, const View &v, std::vector<NodeRef> &out) {
+  out.clear();
+  if (v.cluster) {
+    const Node &n = h.node(v.id);
+    for (int k = 0; k < n.child_count; ++k) out.push_back(h.ref(h.child(n, k)));
+  } else {
+    for (int k = 0; k < 4; ++k) out.push_back(child_ref(v.ref, k));
+  }
+}
+
+}  // namespace
+
+Refiner::Refiner(const Hierarchy &h, const RayEngine &rays, const OracleSettings &s, const Estimate &estimate)
+    : h_(h), rays_(rays), s_(s), group_b_(estimate.b), group_tol_(estimate.tolerance),
+      coplanar_tolerance_(1e-7 * rays.scene_diagonal_m()) {}
+
+namespace {
+
+View make_view(const Hierarchy &h, const std::vector<double> &group_b, const std::vector<double> &group_tol,
+               double min_element_m, NodeRef r) {
+  View v;
+  v.ref = r;
+  if (is_cluster(r)) {
+    v.id = std::uint32_t(r);
+    const Node &n = h.node(v.id);
+    v.cluster = true;
+    v.splittable = true;
+    v.centre = n.centre_m;
+    v.radius = n.radius_m;
+    v.area = n.area_m2;
+    v.groups = &h.group(n.group_begin);
+    v.ng = n.group_count;
+    v.tol = 1;
+    for (int k = 0; k < v.ng; ++k) {
+      v.b[k] = group_b[n.group_begin + std::uint32_t(k)];
+      v.tol = std::min(v.tol, group_tol[n.group_begin + std::uint32_t(k)]);
+    }
+    return v;
+  }
+  v.id = h.find(r);
+  v.tri = h.triangle(r);
+  const Patch &p = h.mesh()[ref_patch(r)];
+  v.normal = p.normal;
+  v.splittable = ref_depth(r) < kMaxDepth && longest_edge(v.tri) >= 2 * min_element_m;
+  if (v.id != kNone) {
+    const Node &n = h.node(v.id);
+    v.groups = &h.group(n.group_begin);
+    v.b[0] = group_b[n.group_begin];
+    v.tol = group_tol[n.group_begin];
+  } else {
+    v.own = Hierarchy::triangle_group(v.tri, p.normal);
+    v.own.area_m2 = std::ldexp(p.area_m2, -2 * ref_depth(r));  // exact: four children tile a parent
+    v.groups = &v.own;
+    const std::uint32_t g = h.node(h.existing_ancestor(r)).group_begin;
+    v.b[0] = group_b[g];
+    v.tol = group_tol[g];
+  }
+  v.ng = 1;
+  v.centre = v.groups[0].centroid_m;
+  v.radius = v.groups[0].radius_m;
+  v.area = v.groups[0].area_m2;
+  return v;
+}
+
+}  // namespace
+
+void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
+  RefineStats &st = w.out.stats;
+  if (ra > rb) std::swap(ra, rb);
+  if (ra == rb) {  // a node with itself: a cluster's children with each other; a plane sees nothing of itself
+    if (!is_cluster(ra)) return;
+    const Node &n = h_.node(std::uint32_t(ra));
+    for (int i = n.child_count - 1; i >= 0; --i)
+      for (int j = n.child_count - 1; j >= i; --j)
+        w.pending.emplace_back(h_.ref(h_.child(n, i)), h_.ref(h_.child(n, j)));
+    return;
+  }
+  ++st.evaluated;
+  // Views live in the scratch: a cluster's groups are pointers into the hierarchy, an
+  // element's own group lies in the view itself.
+  View va = make_view(h_, group_b_, group_tol_, s_.min_element_m, ra);
+  View vb = make_view(h_, group_b_, group_tol_, s_.min_element_m, rb);
+  if (!va.cluster) va.groups = va.id != kNone ? &h_.group(h_.node(va.id).group_begin) : &va.own;
+  if (!vb.cluster) vb.groups = vb.id != kNone ? &h_.group(h_.node(vb.id).group_begin) : &vb.own;
+  // ε of the flux into each side, and the smaller for what both directions share.
+  const double eps_a = s_.epsilon_lm * va.tol, eps_b = s_.epsilon_lm * vb.tol;
+  const double eps = std::min(eps_a, eps_b);
+  const Vec3 d = vb.centre - va.centre;
+  const double r = d.norm(), sum_radii = va.radius + vb.radius;
+
+  auto split = [&](const View &side) {
+    ++st.splits;
+    std::vector<NodeRef> kids;
+    children_of(h_, side, kids);
+    const NodeRef other = &side == &va ? vb.ref : va.ref;
+    for (auto it = kids.rbegin(); it != kids.rend(); ++it) w.pending.emplace_back(*it, other);
+  };
+  // Of the sides whose error is over ε and that may split, the larger; false if none.
+  auto split_worst = [&](double err_a, double err_b) {
+    const bool can_a = err_a > eps_a && va.splittable, can_b = err_b > eps_b && vb.splittable;
+    if (!can_a && !can_b) return false;
+    split(can_a && (!can_b || va.radius >= vb.radius) ? va : vb);
+    return true;
+  };
+
+  if (!va.cluster && !vb.cluster) {
+    // Two elements: the dense estimator, with the dense seed for two patches.
+    const ff::Tri P = ff::Tri::make(va.tri.data(), va.normal, va.area);
+    const ff::Tri Q = ff::Tri::make(vb.tri.data(), vb.normal, vb.area);
+    const bool patches = ref_depth(ra) == 0 && ref_depth(rb) == 0;
+    const std::uint64_t seed = patches ? detail::hash3(ref_patch(ra), ref_patch(rb), s_.form_factors.seed)
+                                       : detail::hash3(ra, rb, s_.form_factors.seed ^ kElementSalt);
+    ff::PairStats ps;
+    const auto t0 = Clock::now();
+    const ff::PairEstimate e = ff::estimate_pair(P, Q, seed, s_.form_factors, rays_, coplanar_tolerance_, nullptr,
+                                                 false, *w.quad, ps);
+    st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    st.rays += ps.rays;
+    if (!e.front || !(e.f_unoccluded > 0)) return;
+    if (!(e.f > 0)) {
+      ++st.hidden;
+      return;
+    }
+    // How the irradiance varies across each side: over the receiver's integration pieces,
+    // and at the source's interior points (far pairs: the 1/r² change across them).
+    double spread_a = 4 * va.radius / std::max(r - sum_radii, 1e-12 * r);
+    double spread_b = 4 * vb.radius / std::max(r - sum_radii, 1e-12 * r);
+    if (!e.far) {
+      double lo = 1e300, hi = 0;
+      for (int l = 0; l < w.quad->leaves(); ++l) {
+        const ff::Leaf &lf = w.quad->leaf(l);
+        const double q = lf.q / lf.area;
+        lo = std::min(lo, q), hi = std::max(hi, q);
+      }
+      spread_a = (hi - lo) / e.f_unoccluded;
+      lo = 1e300, hi = 0;
+      const double offset = 1e-9 * P.radius;
+      for (const Vec3 &y : {Q.q[0], Q.q[1], Q.q[2], Q.centroid}) {
+        const double f = ff::point_to_triangle(y, Q.normal, P.v, P.normal, offset);
+        lo = std::min(lo, f), hi = std::max(hi, f);
+      }
+      const double mean_b = e.f_unoccluded * P.area / Q.area;
+      spread_b = mean_b > 0 ? (hi - lo) / mean_b : 0;
+    }
+    const bool partial = e.rays_seen > 0 && e.rays_seen < e.rays_cast;
+    auto eta = [&](const View &v, double spread) {
+      if (!v.splittable) return 0.0;
+      if (partial) return std::max(1.0, spread);
+      return spread >= kStrongVariation ? spread : 0.0;
+    };
+    const double k_unocc = P.area * e.f_unoccluded;
+    RefLink l;
+    l.a = ra;
+    l.b = rb;
+    l.eta_a = float(eta(va, spread_a));
+    l.eta_b = float(eta(vb, spread_b));
+    if (split_worst(k_unocc * vb.b[0] * l.eta_a, k_unocc * va.b[0] * l.eta_b)) return;
+    l.k = float(P.area * double(e.f));
+    l.vis = float(double(e.f) / e.f_unoccluded);
+    if (partial) ++st.partial_links;
+    ++st.element_links;
+    w.out.links.push_back(l);
+    return;
+  }
+
+  // A cluster on one side at least: the moment-corrected kernel per pair of groups, which
+  // needs the two apart.
+  auto bigger_cluster = [&]() -> const View & {
+    if (va.cluster && vb.cluster) return va.radius >= vb.radius ? va : vb;
+    return va.cluster ? va : vb;
+  };
+  if (r < kSeparation * sum_radii) {
+    split(bigger_cluster());
+    return;
+  }
+  double K[kMaxGroups][kMaxGroups];
+  double phi_a = 0, phi_b = 0, k_total = 0, err_a = 0, err_b = 0;
+  bool straddle = false;
+  const double integral = kIntegral * std::pow(sum_radii / r, 4);
+  for (int g = 0; g < va.ng; ++g)
+    for (int hh = 0; hh < vb.ng; ++hh) {
+      const Group &G = va.groups[g], &H = vb.groups[hh];
+      K[g][hh] = 0;
+      // The heights of each group above the other's plane; a group whose normals spread is
+      // that much off its own plane.
+      const double tol_g = coplanar_tolerance_ + G.radius_m * std::sin(G.spread_rad);
+      const double tol_h = coplanar_tolerance_ + H.radius_m * std::sin(H.spread_rad);
+      const auto [h_lo, h_hi] = heights(H, G.normal, G.centroid_m);
+      const auto [g_lo, g_hi] = heights(G, H.normal, H.centroid_m);
+      if (h_hi <= tol_g || g_hi <= tol_h) continue;  // wholly behind (or in) one another's plane
+      if (h_lo < -tol_g || g_lo < -tol_h) straddle = true;
+      K[g][hh] = group_kernel(G, H);
+      k_total += K[g][hh];
+      // The pair's error: what the linear representation leaves of the kernel's variation
+      // across a cluster's group (its irradiance, and the weight of its radiosity, are
+      // linear over it), and the kernel's remainder. An element's own extent is the dense
+      // solve's too.
+      double eta = integral;
+      if (va.cluster) eta += kernel_residual(G, H.centroid_m, H.normal);
+      if (vb.cluster) eta += kernel_residual(H, G.centroid_m, G.normal);
+      phi_a += K[g][hh] * vb.b[hh];
+      phi_b += K[g][hh] * va.b[g];
+      err_a += K[g][hh] * vb.b[hh] * eta;
+      err_b += K[g][hh] * va.b[g] * eta;
+    }
+  // Groups partly behind one another: the kernel (a smooth cosine) does not hold there, and
+  // its flux is unknown. The pieces are judged apart, down to the dense pairs if need be.
+  if (straddle) {
+    split(bigger_cluster());
+    return;
+  }
+  if (!(k_total > 0)) return;
+  // As factors of the flux, for rechecks under a new estimate; elements never split here.
+  const double eta_a = va.cluster && phi_a > 0 ? err_a / phi_a : 0.0;
+  const double eta_b = vb.cluster && phi_b > 0 ? err_b / phi_b : 0.0;
+  if (split_worst(phi_a * eta_a, phi_b * eta_b)) return;
+
+  // Visibility: rays between points of the two nodes, each weighted by the kernel
+  // cosθ cosθ' / r⁴ of its ends (both sampled uniformly in area). When n rays agree, the
+  // share they missed is about 1/(n + 2) (Laplace's rule of succession): a link judged
+  // wholly hidden or wholly visible may be off by Φ/(n + 2), so it takes n = Φ/ε rays, and
+  // one that would need more than kMaxRays is refined instead, its pieces judged apart.
+  // The flux in units of ε, the worse direction's.
+  const double phi = std::max(phi_a / eps_a, phi_b / eps_b) * eps;
+  if (phi > kMaxRays * eps) {
+    split(bigger_cluster());
+    return;
+  }
+  const int nr = std::clamp(int(std::ceil(eps > 0 ? phi / eps : double(kMaxRays))), kMinRays, kMaxRays);
+  detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kKernelSalt));
+  // Sample t on a side: an element uniformly in area; a cluster by radix descent over its
+  // children (every part tried before any twice), weighted by area over probability.
+  // Each end also gives its radiosity estimate (its patch's), which weighs the ray below.
+  auto point_on = [&](const View &v, std::uint64_t t, double u2, double u3, Vec3 *n, double *weight, double *b) {
+    if (!v.cluster) {
+      *n = v.normal;
+      *weight = v.area;
+      *b = v.b[0];
+      return detail::square_to_triangle(v.tri[0], v.tri[1], v.tri[2], u2, u3);
+    }
+    std::uint32_t patch = 0;
+    const Vec3 p = h_.sample(v.id, t, u2, u3, n, weight, &patch);
+    *b = group_b_[h_.node(patch).group_begin];
+    return p;
+  };
+  // The two sides take the even and the odd bits of t, so that their parts pair up in every
+  // combination.
+  auto bits = [](std::uint64_t t, int first) {
+    std::uint64_t out = 0;
+    for (int b = 0; b < 32; ++b) out |= ((t >> (2 * b + first)) & 1u) << b;
+    return out;
+  };
+  struct Rays {
+    int valid = 0, seen = 0;
+    double wsum = 0, wvis = 0;
+  };
+  // One stratified set of nr rays of its own random shifts.
+  auto cast = [&](int nr) {
+    const std::uint64_t off = rng.next() >> 40;
+    const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
+    Rays out;
+    for (int t = 0; t < 2 * nr && out.valid < nr; ++t) {
+      const std::uint64_t ti = std::uint64_t(t) + off;
+      double u2 = (t + 0.5) / (2 * nr) + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
+      double v2 = detail::radical_inverse2(std::uint32_t(2 * nr - 1 - t)) + sb, v3 = (t + 0.5) / (2 * nr) + tb;
+      u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
+      Vec3 na, nb;
+      double wa, wb, ba, bb;
+      const Vec3 x = point_on(va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
+      const Vec3 y = point_on(vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
+      const Vec3 dd = y - x;
+      const double r2 = dd.squaredNorm();
+      // The kernel, and the flux the ray carries both ways: where a cluster holds a bright
+      // part (a luminaire in a ceiling), the visible fraction is that of its light.
+      const double flux = ba + bb > 0 ? ba + bb : 1.0;
+      const double wt = flux * wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2);
+      if (!(wt > 0)) continue;
+      ++out.valid;
+      const bool vis = rays_.visible(x, na, y, nb);
+      out.seen += vis;
+      out.wsum += wt;
+      out.wvis += vis ? wt : 0.0;
+    }
+    st.rays += std::uint64_t(out.valid);
+    return out;
+  };
+  // The decision (refine or accept) comes from one set of rays, the visible fraction of an
+  // accepted link from a second, independent one: were both one set, the links whose rays
+  // happened to agree would be accepted as wholly hidden or visible and the others refined,
+  // which biases the light that reaches through an opening (low) or past an obstacle (high).
+  const auto t0 = Clock::now();
+  const Rays decide = cast(nr);
+  st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  if (decide.valid == 0) {  // no sampled points face each other: the groups' estimate is in doubt
+    split(bigger_cluster());
+    return;
+  }
+  bool partial = decide.seen > 0 && decide.seen < decide.valid;
+  RefLink l;
+  l.a = ra;
+  l.b = rb;
+  l.eta_a = float(partial && va.cluster ? std::max(eta_a, 1.0) / kPartialShare : eta_a);
+  l.eta_b = float(partial && vb.cluster ? std::max(eta_b, 1.0) / kPartialShare : eta_b);
+  if (partial && split_worst(phi_a * l.eta_a, phi_b * l.eta_b)) return;
+  const auto t1 = Clock::now();
+  // A penumbra (the decision's rays disagreed): the visible fraction is what the estimate
+  // hinges on, so it takes more rays, in proportion to the flux, as the dense estimator's
+  // penumbra pairs do. The count comes from the decision, never from the value's own rays,
+  // which would bias it again.
+  const int value_rays = partial ? std::clamp(int(std::ceil(kPenumbraRays * phi / eps)), nr, kMaxPenumbraRays) : nr;
+  const Rays value = cast(value_rays);
+  st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
+  if (value.seen == 0 || !(value.wsum > 0)) {
+    ++st.hidden;
+    return;
+  }
+  const double vis = value.wvis / value.wsum;
+  if (!partial && value.seen < value.valid) {  // the second set saw a shadow the first missed
+    partial = true;
+    l.eta_a = float(va.cluster ? std::max(eta_a, 1.0) / kPartialShare : eta_a);
+    l.eta_b = float(vb.cluster ? std::max(eta_b, 1.0) / kPartialShare : eta_b);
+  }
+  l.vis = float(vis);
+  if (va.ng == 1 && vb.ng == 1) {
+    l.k = float(K[0][0] * vis);
+  } else {
+    l.pool = std::uint32_t(w.out.pool.size());
+    for (int g = 0; g < va.ng; ++g)
+      for (int hh = 0; hh < vb.ng; ++hh) w.out.pool.push_back(float(K[g][hh] * vis));
+  }
+  if (partial) ++st.partial_links;
+  ++st.kernel_links;
+  w.out.links.push_back(l);
+}
+
+RefineOutput Refiner::refine(const std::vector<std::pair<NodeRef, NodeRef>> &pairs,
+                             const std::function<void()> &progress) const {
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  std::vector<RefineOutput> parts(pairs.size());
+  tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
+    Work w;
+    w.quad = scratch.local().quad.get();
+    w.pending.push_back(pairs[i]);
+    while (!w.pending.empty()) {
+      const auto [a, b] = w.pending.back();
+      w.pending.pop_back();
+      evaluate(a, b, w);
+    }
+    parts[i] = std::move(w.out);
+    if (progress) progress();
+  });
+  RefineOutput out;
+  std::size_t links = 0, pool = 0;
+  for (const auto &p : parts) links += p.links.size(), pool += p.pool.size();
+  out.links.reserve(links);
+  out.pool.reserve(pool);
+  for (auto &p : parts) {
+    const std::uint32_t base = std::uint32_t(out.pool.size());
+    for (RefLink l : p.links) {
+      if (l.pool != kNone) l.pool += base;
+      out.links.push_back(l);
+    }
+    out.pool.insert(out.pool.end(), p.pool.begin(), p.pool.end());
+    out.stats += p.stats;
+    std::vector<RefLink>().swap(p.links);
+    std::vector<float>().swap(p.pool);
+  }
+  return out;
+}
+
+std::vector<std::pair<NodeRef, NodeRef>> Refiner::expand_root(std::size_t target, RefineOutput &out) const {
+  std::vector<std::pair<NodeRef, NodeRef>> wave{{cluster_ref(h_.root()), cluster_ref(h_.root())}};
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  while (!wave.empty() && wave.size() < target) {
+    std::vector<Work> works(wave.size());
+    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t i) {
+      works[i].quad = scratch.local().quad.get();
+      evaluate(wave[i].first, wave[i].second, works[i]);
+    });
+    std::vector<std::pair<NodeRef, NodeRef>> next;
+    for (Work &w : works) {
+      const std::uint32_t base = std::uint32_t(out.pool.size());
+      for (RefLink l : w.out.links) {
+        if (l.pool != kNone) l.pool += base;
+        out.links.push_back(l);
+      }
+      out.pool.insert(out.pool.end(), w.out.pool.begin(), w.out.pool.end());
+      out.stats += w.out.stats;
+      // pending was pushed in reverse for depth-first popping: restore the order.
+      next.insert(next.end(), w.pending.rbegin(), w.pending.rend());
+    }
+    wave = std::move(next);
+  }
+  return wave;
+}
+
+void Refiner::flux(const Link &l, const std::vector<float> &pool, double *into_a, double *into_b) const {
+  const Node &na = h_.node(l.a), &nb = h_.node(l.b);
+  double fa = 0, fb = 0;
+  if (l.pool == kNone) {
+    fa = double(l.k) * group_b_[nb.group_begin];
+    fb = double(l.k) * group_b_[na.group_begin];
+  } else {
+    const float *k = pool.data() + l.pool;
+    for (int g = 0; g < na.group_count; ++g)
+      for (int hh = 0; hh < nb.group_count; ++hh) {
+        const double kk = k[g * nb.group_count + hh];
+        fa += kk * group_b_[nb.group_begin + std::uint32_t(hh)];
+        fb += kk * group_b_[na.group_begin + std::uint32_t(g)];
+      }
+  }
+  const double v = l.vis > 0 ? double(l.vis) : 1.0;
+  *into_a = fa / v;
+  *into_b = fb / v;
+}
+
+bool Refiner::recheck(const Link &l, const std::vector<float> &pool,
+                      std::vector<std::pair<NodeRef, NodeRef>> *children) const {
+  double fa, fb;
+  flux(l, pool, &fa, &fb);
+  const double err_a = fa * l.eta_a, err_b = fb * l.eta_b;
+  const NodeRef ra = h_.ref(l.a), rb = h_.ref(l.b);
+  const View va = make_view(h_, group_b_, group_tol_, s_.min_element_m, ra);
+  const View vb = make_view(h_, group_b_, group_tol_, s_.min_element_m, rb);
+  const double eps_a = s_.epsilon_lm * va.tol, eps_b = s_.epsilon_lm * vb.tol;
+  const bool can_a = err_a > eps_a && va.splittable, can_b = err_b > eps_b && vb.splittable;
+  if (!can_a && !can_b) return false;
+  const View &side = can_a && (!can_b || va.radius >= vb.radius) ? va : vb;
+  std::vector<NodeRef> kids;
+  children_of(h_, side, kids);
+  const NodeRef other = &side == &va ? rb : ra;
+  children->clear();
+  for (NodeRef k : kids) children->emplace_back(k, other);
+  return true;
+}
+
+}  // namespace lw::hr
