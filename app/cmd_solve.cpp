@@ -281,7 +281,7 @@ Action add_solve_command(CLI::App &app) {
                   "Memory budget of the dense matrix or of the hierarchical links, in GiB (default 2)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--link-tolerance", o->link_tolerance,
-                  "Hierarchical: the flux a link may carry wrongly, as a share of a mean patch's flux (default 0.01)")
+                  "Hierarchical: the flux a link may carry wrongly, as a share of a mean patch's flux (default 0.03)")
       ->check(CLI::Range(1e-6, 10.0));
   cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")
       ->check(CLI::PositiveNumber);

@@ -46,6 +46,27 @@ inline int clip_to_halfspace(const Vec3 *in, int count, const Vec3 &p, const Vec
   return m;
 }
 
+// atan2(y, x) for y ≥ 0, to 1e-10 rad: the contour integral's inner loop, where libm's
+// atan2 is most of the time. The ratio is reduced to |t| ≤ tan(π/8) (atan a = π/4 +
+// atan((a − 1)/(a + 1))), where atan's odd Taylor series to t²¹ leaves |t|²³/23 < 1e-10.
+inline double atan2_nonneg(double y, double x) {
+  constexpr double kPi = 3.14159265358979323846;
+  const double ax = std::abs(x);
+  const double hi = std::max(ax, y), lo = std::min(ax, y);
+  if (!(hi > 0)) return 0;
+  double a = lo / hi, base = 0;
+  if (a > 0.41421356237309504880) {  // tan(π/8)
+    a = (a - 1) / (a + 1);
+    base = 0.25 * kPi;
+  }
+  const double s = a * a;
+  double p = 1.0 / 21;
+  for (int k = 19; k >= 1; k -= 2) p = 1.0 / k - s * p;
+  double r = base + a * p;
+  if (y > ax) r = 0.5 * kPi - r;
+  return x < 0 ? kPi - r : r;
+}
+
 // Lambert's contour integral for a polygon wholly in p's front half-space and facing p:
 // F = 1/(2π) Σ_k β_k n·(R_k × R_{k+1}) / |R_k × R_{k+1}|, β_k = ∠(R_k, R_{k+1}), taken with
 // atan2 (stable at all angles) and the sign that makes a polygon counter-clockwise about its
@@ -58,7 +79,7 @@ inline double contour_integral(const Vec3 &p, const Vec3 &n, const Vec3 *poly, i
     const Vec3 c = a.cross(b);
     const double cn = c.norm(), d = a.dot(b);
     if (cn > 1e-14 * std::sqrt(a.squaredNorm() * b.squaredNorm())) {
-      sum += std::atan2(cn, d) / cn * n.dot(c);
+      sum += atan2_nonneg(cn, d) / cn * n.dot(c);
     } else if (d > 0) {
       sum += n.dot(c) / d;  // β → |c|/d as the edge lines up with p (off its end)
     }

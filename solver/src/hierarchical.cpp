@@ -28,9 +28,11 @@ constexpr std::uint32_t kSideB = 0x80000000u;  // adjacency entry: the node is t
 constexpr std::size_t kExpandTarget = 8192;
 // The estimate's coarse pass: ε this many times the solve's, to a loose tolerance.
 constexpr double kEstimateCoarsening = 8;
+constexpr std::uint32_t kEstimateNearField = 16;  // patches: nearer pairs are left out
 constexpr double kEstimateTolerance = 1e-3;
+constexpr double kPassTolerance = 1e-3;  // the solves between refinement passes
 // ε's share for links into a group is its irradiance over the scene's mean, at least this.
-constexpr double kDimFloor = 0.1;
+constexpr double kDimFloor = 0.05;
 constexpr std::uint64_t kSubElementSalt = 0x7375622d656c656dull;  // "sub-elem"
 
 // Deterministic parallel sums: fixed chunks, added in order.
@@ -60,7 +62,7 @@ double worst_channel(const Rgb &num, const Rgb &den) {
 void append(RefineOutput &out, RefineOutput &&more) {
   const std::uint32_t base = std::uint32_t(out.pool.size());
   for (RefLink &l : more.links)
-    if (l.pool != kNone) l.pool += base;
+    if (l.pool != kNone && l.pool != kConstantOnly) l.pool += base;
   out.links.insert(out.links.end(), more.links.begin(), more.links.end());
   out.pool.insert(out.pool.end(), more.pool.begin(), more.pool.end());
   out.stats += more.stats;
@@ -263,7 +265,7 @@ void Solver::add_links(RefineOutput &&out) {
     l.a = h_->find(r.a);
     l.b = h_->find(r.b);
     l.k = r.k;
-    l.pool = r.pool == kNone ? kNone : r.pool + base;
+    l.pool = r.pool == kNone || r.pool == kConstantOnly ? r.pool : r.pool + base;
     l.eta_a = r.eta_a;
     l.eta_b = r.eta_b;
     l.vis = r.vis;
@@ -338,7 +340,7 @@ void Solver::apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) {
       const bool side_b = (adj_[e] & kSideB) != 0;
       const Link &l = links_[adj_[e] & ~kSideB];
       const Node &o = H.node(side_b ? l.a : l.b);
-      if (nd.is_element() && o.is_element()) {  // the dense estimator's pair: constant
+      if ((nd.is_element() && o.is_element()) || l.pool == kConstantOnly) {  // constant only
         h0_[nd.group_begin] += double(l.k) / H.group(o.group_begin).area_m2 * s0_[o.group_begin];
         continue;
       }
@@ -524,7 +526,7 @@ void Solver::run() {
   bool converged = false;
   double refine_s = 0, solve_s = 0;
   // An estimate first: a coarse solve (ε × kEstimateCoarsening, no elements below the
-  // patches), whose links are then dropped. Pass 1 judges every link by where light really
+  // patches, the near field between small clusters left out), whose links are then dropped. Pass 1 judges every link by where light really
   // goes, not by the ambient guess: what it finds hidden it drops for good, and a dim space
   // (lit through doors) must be judged dim from the start.
   {
@@ -533,6 +535,7 @@ void Solver::run() {
     OracleSettings coarse = os;
     coarse.epsilon_lm = kEstimateCoarsening * epsilon();
     coarse.min_element_m = std::numeric_limits<double>::infinity();
+    coarse.near_field_patches = kEstimateNearField;
     const Refiner refiner(*h_, rays_, coarse, estimate_);
     RefineOutput out;
     pairs = refiner.expand_root(kExpandTarget, out);
@@ -567,9 +570,13 @@ void Solver::run() {
       tbb::parallel_for(std::size_t(0), links_.size(),
                         [&](std::size_t e) { split[e] = refiner.recheck(links_[e], pool_, &kids[e]); });
       pairs.clear();
+      std::size_t splits = 0;
       for (std::size_t e = 0; e < links_.size(); ++e)
-        if (split[e]) pairs.insert(pairs.end(), kids[e].begin(), kids[e].end());
-      if (pairs.empty() || pass > st_.hierarchical.max_passes) break;
+        if (split[e]) pairs.insert(pairs.end(), kids[e].begin(), kids[e].end()), ++splits;
+      // Settled: few links still fail (and the last solve converged), or no passes are left.
+      if (pairs.empty() || pass > st_.hierarchical.max_passes ||
+          (converged && double(splits) < st_.hierarchical.settled_share * double(links_.size())))
+        break;
       // The failing links go once their children's are known to fit.
       replaced.swap(split);
     }
@@ -603,12 +610,20 @@ void Solver::run() {
     refine_s += seconds_since(t);
     sol_.stages.push_back({"refine (pass " + std::to_string(pass) + ")", seconds_since(t)});
 
+    // A pass's solve only feeds the next rechecks: to kPassTolerance; the final one to the
+    // tolerance asked for, from there.
     t = Clock::now();
-    converged = solve(st_.tolerance);
+    converged = solve(std::max(st_.tolerance, kPassTolerance));
     solve_s += seconds_since(t);
     sol_.stages.push_back({"solve (pass " + std::to_string(pass) + ")", seconds_since(t)});
     sol_.hierarchy_stats.passes = pass;
     sol_.hierarchy_stats.epsilon_lm = os.epsilon_lm;
+  }
+  if (!links_.empty() || converged) {
+    t = Clock::now();
+    converged = solve(st_.tolerance);
+    solve_s += seconds_since(t);
+    sol_.stages.push_back({"solve (final)", seconds_since(t)});
   }
   sol_.hierarchy_stats.refine_seconds = refine_s;
   sol_.hierarchy_stats.solve_seconds = solve_s;
@@ -713,6 +728,13 @@ void Solver::finish(bool converged) {
   std::vector<Link>().swap(links_);
   std::vector<float>().swap(pool_);
   std::vector<std::uint32_t>().swap(adj_);
+  if (getenv("LW_REFINE_STATS"))
+    std::fprintf(stderr, "refine: %llu evaluated, %llu split (near %llu, cut %llu, error %llu, visibility %llu, partial %llu), %llu hidden, %llu sampled\n",
+                 (unsigned long long)refine_stats_.evaluated, (unsigned long long)refine_stats_.splits,
+                 (unsigned long long)refine_stats_.split_near, (unsigned long long)refine_stats_.split_cut,
+                 (unsigned long long)refine_stats_.split_error, (unsigned long long)refine_stats_.split_visibility,
+                 (unsigned long long)refine_stats_.split_partial, (unsigned long long)refine_stats_.hidden,
+                 (unsigned long long)refine_stats_.sampled_links);
   sol_.stages.push_back({"outputs (leaves, vertex radiosities)", seconds_since(t)});
   if (!converged) {
     char buf[200];

@@ -17,9 +17,12 @@ namespace lw::hr {
 
 namespace {
 
-// A cluster of at least this many patches is tested for being hidden from a light.
+// A cluster of at least this many patches is tested for being hidden from a light, by
+// kCullRays rays over its cone, if they then lie at most kCullSpacing (rad) apart.
 constexpr std::uint32_t kCullPatches = 8;
-constexpr int kCullRaysMin = 16, kCullRaysMax = 64;
+constexpr int kCullRays = 64;
+constexpr double kCullSpacing = 0.05;
+constexpr double kCullMargin = 1.05;
 constexpr std::uint64_t kCullSalt = 0x63756c6c6c697421ull;    // "culllit!"
 constexpr std::uint64_t kGridNodeSalt = 0x677269646e6f6465ull;  // "gridnode"
 constexpr std::uint64_t kSubSalt = 0x7375622d656c656dull;     // "sub-elem"
@@ -27,9 +30,13 @@ constexpr std::uint64_t kSubSalt = 0x7375622d656c656dull;     // "sub-elem"
 // Gathering at a point: a node's kernel needs it this far: r ≥ kSeparation ρ.
 constexpr double kSeparation = 1.5;
 constexpr double kIntegral = 10;  // as links.cpp: remainder of the moment kernel, kIntegral (ρ/r)⁴
-constexpr int kMinRays = 4, kMaxRays = 64;
+constexpr int kMinRays = 2, kMaxRays = 16;
+constexpr double kPenumbraRays = 16;  // as links.cpp
+constexpr int kMaxPenumbraRays = 64;
 constexpr double kPartialShare = 0.05;  // as links.cpp
 constexpr double kGridShare = 0.1;
+constexpr double kCoarseLook = 4;  // the first look's ε, in τ × the scene's mean  // of τ, relative to the point's own illuminance
+constexpr double kDimFloor = 0.02;  // at least this share of the scene's mean (points are few: a dark corner is read closely)
 
 // Whether every point of group g lies behind (or in) the plane through p with normal n as
 // seen from p: the group cannot face p.
@@ -40,30 +47,35 @@ bool group_faces(const Group &g, const Vec3 &p) {
 
 
 
-// No ray from the light reaches any of m points drawn over the node's area (those facing it).
+// Whether the light sees nothing of cluster id: rays from the light over the cone its
+// bounding sphere subtends all stop first at a patch outside it. (Rays to points drawn on
+// the cluster cannot show this: a small part that the light sees, a wall of its own room in
+// a cluster of the house, may get no point.) Only narrow cones are tested, so that the rays
+// lie closer than kCullSpacing apart, finer than any door; wider ones are descended.
 bool hidden_from(const Hierarchy &h, std::uint32_t id, const PointLight &light, std::size_t l, std::uint64_t seed,
                  const RayEngine &rays, std::uint64_t *cast) {
   const Node &nd = h.node(id);
-  const int m = std::clamp(int(nd.leaf_end - nd.leaf_begin), kCullRaysMin, kCullRaysMax);
+  const Vec3 axis = nd.centre_m - light.position_m;
+  const double d = axis.norm();
+  if (!(d > kCullMargin * nd.radius_m)) return false;  // the light is in or at the cluster
+  const double sin_a = nd.radius_m / d, cos_a = std::sqrt(std::max(0.0, 1 - sin_a * sin_a));
+  if (std::asin(sin_a) * 2 / std::sqrt(double(kCullRays)) > kCullSpacing) return false;
+  Vec3 t, b;
+  const Vec3 w = axis / d;
+  detail::basis(w, &t, &b);
   detail::Rng rng(detail::hash3(seed, kCullSalt ^ l, id));
   const double ru = rng.uniform(), rv = rng.uniform();
-  int valid = 0;
-  const std::uint64_t off = rng.next() >> 40;
-  for (int k = 0; k < 2 * m && valid < m; ++k) {
-    double u, v, w;
-    detail::hammersley(k, 2 * m, ru, rv, &u, &v);
-    Vec3 n;
-    const Vec3 q = h.sample(id, std::uint64_t(k) + off, u, v, &n, &w);
-    const Vec3 d = light.position_m - q;
-    const double r2 = d.squaredNorm();
-    if (!(r2 > 0)) continue;
-    const Vec3 dir = d / std::sqrt(r2);
-    if (!(light.intensity_towards_cd(-dir) * n.dot(dir) > 0)) continue;
-    ++valid;
+  for (int k = 0; k < kCullRays; ++k) {
+    double u, v;
+    detail::hammersley(k, kCullRays, ru, rv, &u, &v);
+    const double cos_t = 1 - u * (1 - cos_a), sin_t = std::sqrt(std::max(0.0, 1 - cos_t * cos_t));
+    const double phi = 2 * M_PI * v;
+    const Vec3 dir = cos_t * w + sin_t * (std::cos(phi) * t + std::sin(phi) * b);
     ++*cast;
-    if (rays.visible(q, n, light.position_m, -dir)) return false;
+    const RayEngine::Hit hit = rays.intersect(light.position_m, dir, 0, d + nd.radius_m);
+    if (!hit.hit || h.holds(id, std::uint32_t(hit.patch))) return false;  // through, or onto it
   }
-  return valid > 0;
+  return true;
 }
 
 }  // namespace
@@ -137,17 +149,147 @@ PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine
   return out;
 }
 
+namespace {
+
+// The light that reaches a point (x facing nx) from the hierarchy's surfaces: each node at
+// the level the point needs, a contribution wrong by at most eps (lx). Adds the emitters'
+// own exitance to `direct` and the reflected rest to `indirect` (lx per channel).
+void gather_at(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x, const Vec3 &nx, std::uint64_t salt,
+               double eps, Rgb &direct, Rgb &indirect) {
+  const Hierarchy &h = hs.h;
+  const FormFactorSettings &ff = hs.form_factors;
+  Group at;  // the point as a group of unit area
+  at.normal = nx;
+  at.centroid_m = x;
+  at.area_m2 = 1;
+  std::vector<std::uint32_t> stack{h.root()};
+  while (!stack.empty()) {
+    const std::uint32_t id = stack.back();
+    stack.pop_back();
+    const Node &nd = h.node(id);
+    // A leaf's exact contribution, as the dense grid computes it: contour integral and rays.
+    auto exact = [&] {
+      const Rgb &B = hs.group_b[nd.group_begin], &E = hs.group_e[nd.group_begin];
+      if (B.maxCoeff() <= 0) return;
+      const std::array<Vec3, 3> t = h.triangle(h.ref(id));
+      const Vec3 &normal = h.group(nd.group_begin).normal;
+      const ff::Tri tri = ff::Tri::make(t.data(), normal, nd.area_m2);
+      const std::uint64_t key = nd.depth == 0 ? std::uint64_t(nd.patch) : (h.ref(id) ^ kSubSalt);
+      int cast = 0;
+      const double f = ff::point_to_triangle_visible(x, nx, tri, ff::point_seed(salt, key, ff.seed), ff, rays, &cast);
+      if (f <= 0) return;
+      direct += f * E;
+      indirect += f * (B - E).max(0.0);
+    };
+    // What the kernel cannot hold at this node: its children, or a leaf exactly. A leaf far
+    // enough and small enough for the kernel takes it (and a few rays) instead.
+    auto open = [&] {
+      if (nd.is_element() && nd.is_leaf()) exact();
+      for (int c = nd.child_count - 1; c >= 0; --c) stack.push_back(h.child(nd, c));
+    };
+    const double r = (nd.centre_m - x).norm();
+    if (r < kSeparation * nd.radius_m) {
+      open();
+      continue;
+    }
+    // The node's groups as sources: the moment-corrected kernel of their mean, and their
+    // first moments (radiosity that is not even over a group); the oracle's error is what
+    // that leaves of the kernel's variation over them, and the kernel's remainder.
+    double F[kMaxGroups] = {}, e_unocc = 0, err = 0;
+    Vec3 grad[kMaxGroups];
+    bool cut = false;  // the point's plane cuts a group through its centroid
+    const double integral = kIntegral * std::pow(nd.radius_m / r, 4);
+    for (int g = 0; g < nd.group_count; ++g) {
+      const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
+      const Group &G = h.group(gi);
+      const double tol_g = G.radius_m * std::sin(G.spread_rad);
+      const auto [lo, hi] = heights(G, nx, x);
+      const double above = G.normal.dot(x - G.centroid_m);
+      if (hi <= 0 || above <= tol_g) continue;  // behind the point, or the point behind it
+      // A group that the point's plane cuts (a wall beside a work plane): the smooth kernel
+      // counts its part behind, at most |lowest height| / centroid height of its light, as
+      // links.cpp; through the centroid, it holds nothing.
+      const double m = nx.dot(G.centroid_m - x);
+      const double behind = lo < 0 ? (m > 0 ? -lo / m : 1e9) : 0.0;
+      if (behind >= 1 || above - tol_g < G.radius_m * 1e-9) {
+        cut = true;
+        break;
+      }
+      F[g] = group_kernel(at, G);
+      grad[g] = kernel_gradient(at, G);
+      const double e = F[g] * luminance_y(hs.group_b[gi]);
+      e_unocc += e;
+      err += e * (integral + behind + kernel_residual(G, x, nx));
+    }
+    if (cut) {
+      open();
+      continue;
+    }
+    if (!(e_unocc > 0)) continue;
+    if (err > eps || e_unocc > kMaxRays * eps) {
+      open();
+      continue;
+    }
+    // Visibility of the node from the point: rays to points drawn over it (every part before
+    // any twice), each weighted by the kernel; n = E/ε of them (the Laplace bound, as
+    // links), in two independent sets: one decides whether to open the node, the other gives
+    // an accepted node's visible fraction (as links.cpp, which says why).
+    const int nr = std::clamp(int(std::ceil(e_unocc / eps)), kMinRays, kMaxRays);
+    detail::Rng rng(detail::hash3(salt, kGridNodeSalt ^ id, ff.seed));
+    struct Rays {
+      int valid = 0, seen = 0;
+      double wsum = 0, wvis = 0;
+    };
+    auto cast = [&](int n) {
+      const std::uint64_t off = rng.next() >> 40;
+      const double su = rng.uniform(), sv = rng.uniform();
+      Rays out;
+      for (int s = 0; s < 2 * n && out.valid < n; ++s) {
+        double u, v;
+        detail::hammersley(s, 2 * n, su, sv, &u, &v);
+        Vec3 ny;
+        double wy;
+        const Vec3 y = h.sample(id, std::uint64_t(s) + off, u, v, &ny, &wy);
+        const Vec3 d = y - x;
+        const double r2 = d.squaredNorm();
+        const double w = wy * std::max(0.0, nx.dot(d)) * std::max(0.0, -ny.dot(d)) / (r2 * r2);
+        if (!(w > 0)) continue;
+        ++out.valid;
+        const bool vis = rays.visible(x, nx, y, ny);
+        out.seen += vis;
+        out.wsum += w;
+        out.wvis += vis ? w : 0.0;
+      }
+      return out;
+    };
+    const Rays decide = cast(nr);
+    const bool partial = decide.seen > 0 && decide.seen < decide.valid;
+    if (decide.valid == 0 || (partial && e_unocc > kPartialShare * eps)) {
+      open();
+      continue;
+    }
+    const Rays value = cast(partial ? std::clamp(int(std::ceil(kPenumbraRays * e_unocc / eps)), nr, kMaxPenumbraRays) : nr);
+    if (value.seen == 0 || !(value.wsum > 0)) continue;
+    const double wsum = value.wsum, wvis = value.wvis;
+    const double vis = wvis / wsum;
+    for (int g = 0; g < nd.group_count; ++g) {
+      if (!(F[g] > 0)) continue;
+      const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
+      const Rgb b = F[g] * hs.group_b[gi] + (grad[g].transpose() * hs.group_b1[gi]).transpose().array() / M_PI;
+      const Rgb e = F[g] * hs.group_e[gi] + (grad[g].transpose() * hs.group_e1[gi]).transpose().array() / M_PI;
+      direct += vis * e.max(0.0);
+      indirect += vis * (b - e).max(0.0);
+    }
+  }
+}
+
+}  // namespace
+
 GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const HierarchicalSolve &hs,
                                const RayEngine &rays) {
-  const Hierarchy &h = hs.h;
   GridResult out;
   out.name = grid.name;
   out.points.resize(grid.points.size());
-  // A node's contribution may be wrong by this much (lx): a tenth of the links' tolerance,
-  // relative to the scene's mean illuminance (a point sums fewer contributions than a patch,
-  // and it is what users read).
-  const double eps = kGridShare * hs.link_tolerance * hs.mean_irradiance_lx;
-  const FormFactorSettings &ff = hs.form_factors;
   Progress progress("grid " + grid.name, grid.points.size());
   tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
     const GridPoint &gp = grid.points[k];
@@ -157,106 +299,14 @@ GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const Hiera
     pi.normal = nx;
     Rgb direct = direct::point_lights_at(scene, rays, x, nx), indirect(0, 0, 0);
     const std::uint64_t salt = direct::grid_point_salt(grid.name, k);
-    Group at;  // the point as a group of unit area
-    at.normal = nx;
-    at.centroid_m = x;
-    at.area_m2 = 1;
-    std::vector<std::uint32_t> stack{h.root()};
-    while (!stack.empty()) {
-      const std::uint32_t id = stack.back();
-      stack.pop_back();
-      const Node &nd = h.node(id);
-      auto open = [&] {
-        for (int c = nd.child_count - 1; c >= 0; --c) stack.push_back(h.child(nd, c));
-      };
-      if (nd.is_element() && nd.is_leaf()) {  // as the dense grid: contour integral and rays
-        const Rgb &B = hs.group_b[nd.group_begin], &E = hs.group_e[nd.group_begin];
-        if (B.maxCoeff() <= 0) continue;
-        const std::array<Vec3, 3> t = h.triangle(h.ref(id));
-        const Vec3 &normal = h.group(nd.group_begin).normal;
-        const ff::Tri tri = ff::Tri::make(t.data(), normal, nd.area_m2);
-        const std::uint64_t key = nd.depth == 0 ? std::uint64_t(nd.patch) : (h.ref(id) ^ kSubSalt);
-        int cast = 0;
-        const double f = ff::point_to_triangle_visible(x, nx, tri, ff::point_seed(salt, key, ff.seed), ff, rays, &cast);
-        if (f <= 0) continue;
-        direct += f * E;
-        indirect += f * (B - E).max(0.0);
-        continue;
-      }
-      const double r = (nd.centre_m - x).norm();
-      if (r < kSeparation * nd.radius_m) {
-        open();
-        continue;
-      }
-      // The node's groups as sources: the moment-corrected kernel of their mean, and their
-      // first moments (radiosity that is not even over a group); the oracle's error is what
-      // that leaves of the kernel's variation over them, and the kernel's remainder.
-      double F[kMaxGroups] = {}, e_unocc = 0, err = 0;
-      Vec3 grad[kMaxGroups];
-      bool straddle = false;
-      const double integral = kIntegral * std::pow(nd.radius_m / r, 4);
-      for (int g = 0; g < nd.group_count; ++g) {
-        const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
-        const Group &G = h.group(gi);
-        const double tol_g = G.radius_m * std::sin(G.spread_rad);
-        const auto [lo, hi] = heights(G, nx, x);
-        const double above = G.normal.dot(x - G.centroid_m);
-        if (hi <= 0 || above <= tol_g) continue;  // behind the point, or the point behind it
-        if (lo < 0 || above - tol_g < G.radius_m * 1e-9) straddle = true;
-        F[g] = group_kernel(at, G);
-        grad[g] = kernel_gradient(at, G);
-        const double e = F[g] * luminance_y(hs.group_b[gi]);
-        e_unocc += e;
-        err += e * (integral + kernel_residual(G, x, nx));
-      }
-      if (straddle) {
-        open();
-        continue;
-      }
-      if (!(e_unocc > 0)) continue;
-      if (err > eps || e_unocc > kMaxRays * eps) {
-        open();
-        continue;
-      }
-      // Visibility of the node from the point: rays to points drawn over it by radix
-      // descent, each weighted by the kernel; n = E/ε of them (the Laplace bound, as links).
-      const int nr = std::clamp(int(std::ceil(e_unocc / eps)), kMinRays, kMaxRays);
-      detail::Rng rng(detail::hash3(salt, kGridNodeSalt ^ id, ff.seed));
-      const std::uint64_t off = rng.next() >> 40;
-      const double su = rng.uniform(), sv = rng.uniform();
-      double wsum = 0, wvis = 0;
-      int valid = 0, seen = 0;
-      for (int s = 0; s < 2 * nr && valid < nr; ++s) {
-        double u, v;
-        detail::hammersley(s, 2 * nr, su, sv, &u, &v);
-        Vec3 ny;
-        double wy;
-        const Vec3 y = h.sample(id, std::uint64_t(s) + off, u, v, &ny, &wy);
-        const Vec3 d = y - x;
-        const double r2 = d.squaredNorm();
-        const double w = wy * std::max(0.0, nx.dot(d)) * std::max(0.0, -ny.dot(d)) / (r2 * r2);
-        if (!(w > 0)) continue;
-        ++valid;
-        const bool vis = rays.visible(x, nx, y, ny);
-        seen += vis;
-        wsum += w;
-        wvis += vis ? w : 0.0;
-      }
-      if (valid == 0 || (seen > 0 && seen < valid && e_unocc > kPartialShare * eps)) {
-        open();
-        continue;
-      }
-      if (seen == 0) continue;
-      const double vis = wvis / wsum;
-      for (int g = 0; g < nd.group_count; ++g) {
-        if (!(F[g] > 0)) continue;
-        const std::uint32_t gi = nd.group_begin + std::uint32_t(g);
-        const Rgb b = F[g] * hs.group_b[gi] + (grad[g].transpose() * hs.group_b1[gi]).transpose().array() / M_PI;
-        const Rgb e = F[g] * hs.group_e[gi] + (grad[g].transpose() * hs.group_e1[gi]).transpose().array() / M_PI;
-        direct += vis * e.max(0.0);
-        indirect += vis * (b - e).max(0.0);
-      }
-    }
+    // A coarse look first (ε from the scene's mean), then the gather itself with ε relative
+    // to what the point receives: a dark corner is read as closely as a bright desk.
+    const double coarse = kCoarseLook * hs.link_tolerance * hs.mean_irradiance_lx;
+    Rgb d1 = direct, i1(0, 0, 0);
+    gather_at(hs, rays, x, nx, salt, coarse, d1, i1);
+    const double e1 = luminance_y(d1 + i1);
+    gather_at(hs, rays, x, nx, salt, kGridShare * hs.link_tolerance * std::max(e1, kDimFloor * hs.mean_irradiance_lx),
+              direct, indirect);
     pi.direct_rgb = direct;
     pi.indirect_rgb = indirect;
     pi.direct_lx = luminance_y(direct);

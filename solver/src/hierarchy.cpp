@@ -178,6 +178,8 @@ Hierarchy::Hierarchy(const PatchMesh &mesh) : mesh_(mesh) {
       nd.leaf_end = std::uint32_t(order_.size());
     }
   }
+  position_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) position_[order_[k]] = std::uint32_t(k);
   area_prefix_.assign(n + 1, 0.0);
   for (std::size_t k = 0; k < n; ++k) area_prefix_[k + 1] = area_prefix_[k] + mesh[order_[k]].area_m2;
 
@@ -383,8 +385,14 @@ Vec3 Hierarchy::sample(std::uint32_t id, std::uint64_t t, double u, double v, Ve
     if (patch) *patch = nd.patch;
     return detail::square_to_triangle(tri[0], tri[1], tri[2], u, v);
   }
-  double prob = 1;
-  const std::uint32_t pi = patch_stratified(id, t, &prob);
+  // In tree order each subtree is one range of patches, so the base-2 radical inverse of t
+  // over the cluster's range visits its halves, quarters, … in turn, as a radix descent
+  // would, without walking the tree.
+  const std::uint32_t count = nd.leaf_end - nd.leaf_begin;
+  const std::uint32_t k = std::min<std::uint32_t>(
+      count - 1, std::uint32_t(detail::radical_inverse2(std::uint32_t(t)) * double(count)));
+  const double prob = 1.0 / double(count);
+  const std::uint32_t pi = order_[nd.leaf_begin + k];
   if (patch) *patch = pi;
   const Patch &p = mesh_[pi];
   *normal = p.normal;

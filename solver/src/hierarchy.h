@@ -121,6 +121,11 @@ public:
   // are order()[leaf_begin, leaf_end), and area_before(k) = Σ area of order()[0, k).
   const std::vector<std::uint32_t> &order() const { return order_; }
   double area_before(std::uint32_t k) const { return area_prefix_[k]; }
+  // Whether patch p lies in node id's subtree (clusters and patches).
+  bool holds(std::uint32_t id, std::uint32_t patch) const {
+    const std::uint32_t k = position_[patch];
+    return k >= nodes_[id].leaf_begin && k < nodes_[id].leaf_end;
+  }
   // The patch of node `id`'s area that a uniform u ∈ [0, 1) falls on (clusters and patches).
   std::uint32_t patch_at(std::uint32_t id, double u) const;
   // Sample t of a set drawn over cluster `id` by radix descent: child t mod k of a node of k
@@ -130,7 +135,8 @@ public:
   std::uint32_t patch_stratified(std::uint32_t id, std::uint64_t t, double *probability) const;
   // Sample t of node `id` (cluster or element), at (u, v) ∈ [0, 1)² within the triangle it
   // falls on: the point, its unit normal, and its weight (area over probability, m²), for
-  // estimates of ∫ f dA over the node as the mean of weight × f.
+  // estimates of ∫ f dA over the node as the mean of weight × f. A cluster's patches are
+  // drawn evenly, every part of its tree before any twice (see patch_stratified).
   // `patch` (may be null) returns the patch it lies in.
   Vec3 sample(std::uint32_t id, std::uint64_t t, double u, double v, Vec3 *normal, double *weight,
               std::uint32_t *patch = nullptr) const;
@@ -162,7 +168,7 @@ private:
   std::vector<Node> nodes_;
   std::vector<Group> groups_;
   std::vector<std::uint32_t> children_;
-  std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> order_, position_;  // patches in tree order; each patch's place in it
   std::vector<double> area_prefix_;
   std::vector<Box> boxes_;  // while building
   std::unordered_map<NodeRef, std::uint32_t> sub_elements_;  // key → id, below patches

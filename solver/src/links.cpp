@@ -20,21 +20,22 @@ namespace {
 constexpr double kSeparation = 1.5;
 // The remainder of the moment-corrected kernel, relative: kIntegral (s/r)⁴, s = ρ_a + ρ_b.
 constexpr double kIntegral = 10;
-// An element splits under an unoccluded link only where its irradiance varies by more than
-// its mean across it (corners, close sources); under a partly hidden one, always.
-constexpr double kStrongVariation = 1.0;
 // A partly hidden link spreads its mean visibility over the nodes it joins, lighting what
 // its rays found in shadow: with a cluster on a side it may carry at most this share of ε,
 // so that such links refine to the elements near shadow boundaries.
 constexpr double kPartialShare = 0.05;
-// Visibility rays of a kernel link: Φ/ε, within [kMinRays, kMaxRays] (see evaluate()).
-constexpr int kMinRays = 4;
+// Visibility rays of a kernel link: Φ/ε, within [kMinRays, kMaxRays] (see evaluate()); a set
+// of n that agree may be off by Φ/(n + 2), so two suffice for Φ ≤ 4ε.
+constexpr int kMinRays = 2;
 // A penumbra's visible fraction from kPenumbraRays Φ/ε rays, at most kMaxPenumbraRays.
 constexpr double kPenumbraRays = 16;
 constexpr int kMaxPenumbraRays = 256;
 constexpr int kMaxRays = 64;
 constexpr std::uint64_t kElementSalt = 0x656c656d656e7473ull;  // "elements"
 constexpr std::uint64_t kKernelSalt = 0x6b65726e656c7321ull;   // "kernel!"
+constexpr std::uint64_t kCutSalt = 0x6375742d70616972ull;      // "cut-pair"
+// Samples per set for a pair that a plane cuts (see sample_cut in evaluate()).
+constexpr int kCutSamples = 16;
 
 using Clock = std::chrono::steady_clock;
 
@@ -107,7 +108,13 @@ void RefineStats::operator+=(const RefineStats &o) {
   kernel_links += o.kernel_links;
   partial_links += o.partial_links;
   hidden += o.hidden;
+  sampled_links += o.sampled_links;
   splits += o.splits;
+  split_near += o.split_near;
+  split_cut += o.split_cut;
+  split_error += o.split_error;
+  split_visibility += o.split_visibility;
+  split_partial += o.split_partial;
   rays += o.rays;
   visibility_seconds += o.visibility_seconds;
 }
@@ -132,11 +139,58 @@ double group_kernel(const Group &g, const Group &h) {
   return std::max(0.0, k) * g.area_m2 * h.area_m2 * ff::kInvPi;
 }
 
+namespace {
+
+// Sample t on a side: an element uniformly in area; a cluster by radix descent over its
+// children (every part tried before any twice), weighted by area over probability. Each end
+// also gives its radiosity estimate (its patch's), which weighs a ray.
+Vec3 point_on(const Hierarchy &h, const std::vector<double> &group_b, const View &v, std::uint64_t t, double u2,
+              double u3, Vec3 *n, double *weight, double *b) {
+  if (!v.cluster) {
+    *n = v.normal;
+    *weight = v.area;
+    *b = v.b[0];
+    return detail::square_to_triangle(v.tri[0], v.tri[1], v.tri[2], u2, u3);
+  }
+  std::uint32_t patch = 0;
+  const Vec3 p = h.sample(v.id, t, u2, u3, n, weight, &patch);
+  *b = group_b[h.node(patch).group_begin];
+  return p;
+}
+
+// The two sides of a pair take the even and the odd bits of a sample's index, so that their
+// parts pair up in every combination.
+std::uint64_t bits(std::uint64_t t, int first) {
+  std::uint64_t out = 0;
+  for (int b = 0; b < 32; ++b) out |= ((t >> (2 * b + first)) & 1u) << b;
+  return out;
+}
+
+}  // namespace
+
 struct Refiner::Work {
   std::vector<std::pair<NodeRef, NodeRef>> pending;
   RefineOutput out;
   ff::ReceiverIntegral *quad = nullptr;
 };
+
+namespace {
+
+// An accepted kernel link: its coefficients K_gh × vis, inline for one group each side.
+void store(RefLink &l, const double (&K)[kMaxGroups][kMaxGroups], double vis, const View &va, const View &vb,
+           Refiner::Work &w) {
+  l.vis = float(vis);
+  if (va.ng == 1 && vb.ng == 1) {
+    l.k = float(K[0][0] * vis);
+  } else {
+    l.pool = std::uint32_t(w.out.pool.size());
+    for (int g = 0; g < va.ng; ++g)
+      for (int hh = 0; hh < vb.ng; ++hh) w.out.pool.push_back(float(K[g][hh] * vis));
+  }
+  w.out.links.push_back(l);
+}
+
+}  // namespace
 
 namespace {
 
@@ -159,7 +213,12 @@ void children_of(const Hierarchy &h, const View &v, std::vector<NodeRef> &out) {
 
 Refiner::Refiner(const Hierarchy &h, const RayEngine &rays, const OracleSettings &s, const Estimate &estimate)
     : h_(h), rays_(rays), s_(s), group_b_(estimate.b), group_tol_(estimate.tolerance),
-      coplanar_tolerance_(1e-7 * rays.scene_diagonal_m()) {}
+      coplanar_tolerance_(1e-7 * rays.scene_diagonal_m()) {
+  if (s.form_factors.cull_unoccludable) {
+    occluders_ = OccluderSet(h.mesh(), coplanar_tolerance_, rays.epsilon_m());
+    convex_ = occluders_.enabled() && occluders_.occluder_count() == 0;
+  }
+}
 
 namespace {
 
@@ -251,6 +310,7 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   };
 
   if (!va.cluster && !vb.cluster) {
+    if (s_.near_field_patches > 0) return;  // a rough estimate leaves the near field out
     // Two elements: the dense estimator, with the dense seed for two patches.
     const ff::Tri P = ff::Tri::make(va.tri.data(), va.normal, va.area);
     const ff::Tri Q = ff::Tri::make(vb.tri.data(), vb.normal, vb.area);
@@ -259,8 +319,10 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
                                        : detail::hash3(ra, rb, s_.form_factors.seed ^ kElementSalt);
     ff::PairStats ps;
     const auto t0 = Clock::now();
-    const ff::PairEstimate e = ff::estimate_pair(P, Q, seed, s_.form_factors, rays_, coplanar_tolerance_, nullptr,
-                                                 false, *w.quad, ps);
+    OccluderSet::Row occ;
+    if (occluders_.enabled()) occ = occluders_.row(P.centroid, P.radius, P.normal);
+    const ff::PairEstimate e = ff::estimate_pair(P, Q, seed, s_.form_factors, rays_, coplanar_tolerance_,
+                                                 occluders_.enabled() ? &occ : nullptr, false, *w.quad, ps);
     st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     st.rays += ps.rays;
     if (!e.front || !(e.f_unoccluded > 0)) return;
@@ -290,10 +352,12 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
       spread_b = mean_b > 0 ? (hi - lo) / mean_b : 0;
     }
     const bool partial = e.rays_seen > 0 && e.rays_seen < e.rays_cast;
+    // Only a shadow boundary splits an element: the rays of an unoccluded pair vary across it
+    // too (wildly, where two elements share an edge), but the sum of all its links does not
+    // (a closed box of even light is even), and the dense solve resolves neither.
     auto eta = [&](const View &v, double spread) {
-      if (!v.splittable) return 0.0;
-      if (partial) return std::max(1.0, spread);
-      return spread >= kStrongVariation ? spread : 0.0;
+      if (!v.splittable || !partial) return 0.0;
+      return std::max(1.0, spread);
     };
     const double k_unocc = P.area * e.f_unoccluded;
     RefLink l;
@@ -301,11 +365,25 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     l.b = rb;
     l.eta_a = float(eta(va, spread_a));
     l.eta_b = float(eta(vb, spread_b));
-    if (split_worst(k_unocc * vb.b[0] * l.eta_a, k_unocc * va.b[0] * l.eta_b)) return;
+    if (split_worst(k_unocc * vb.b[0] * l.eta_a, k_unocc * va.b[0] * l.eta_b)) {
+      ++st.split_partial;
+      return;
+    }
     l.k = float(P.area * double(e.f));
     l.vis = float(double(e.f) / e.f_unoccluded);
     if (partial) ++st.partial_links;
     ++st.element_links;
+    if (getenv("LW_PAIR_STATS")) {
+      static std::atomic<long> bins[8];
+      const double q = r / sum_radii;
+      bins[std::min(7, int(q))]++;
+      static std::atomic<long> total{0};
+      if (++total % 500000 == 0) {
+        std::fprintf(stderr, "element pairs by r/(ra+rb):");
+        for (int k = 0; k < 8; ++k) std::fprintf(stderr, " [%d]%ld", k, bins[k].load());
+        std::fprintf(stderr, "\n");
+      }
+    }
     w.out.links.push_back(l);
     return;
   }
@@ -316,13 +394,103 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     if (va.cluster && vb.cluster) return va.radius >= vb.radius ? va : vb;
     return va.cluster ? va : vb;
   };
+  // A pair of one group a side that a plane cuts: its clamped kernel and visible part by Monte
+  // Carlo over both sides (the mean of area / probability × max(0, cos) max(0, cos') / r⁴ over
+  // all samples, those behind a plane counting zero), with the standard error as the oracle's
+  // error. One set of samples decides, an independent one gives the value, as below.
+  auto sample_cut = [&]() {
+    detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kCutSalt));
+    struct Sum {
+      double k = 0, kv = 0, kv2 = 0;
+      int valid = 0, seen = 0;
+    };
+    auto draw = [&](int m) {
+      const std::uint64_t off = rng.next() >> 40;
+      const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
+      Sum out;
+      for (int t = 0; t < m; ++t) {
+        const std::uint64_t ti = std::uint64_t(t) + off;
+        double u2 = (t + 0.5) / m + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
+        double v2 = detail::radical_inverse2(std::uint32_t(m - 1 - t)) + sb, v3 = (t + 0.5) / m + tb;
+        u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
+        Vec3 na, nb;
+        double wa, wb, ba, bb;
+        const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
+        const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
+        const Vec3 dd = y - x;
+        const double r2 = dd.squaredNorm();
+        const double k = wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2) * ff::kInvPi;
+        if (!(k > 0)) continue;
+        ++out.valid;
+        const bool vis = convex_ || rays_.visible(x, na, y, nb);
+        out.seen += vis;
+        out.k += k;
+        if (vis) out.kv += k, out.kv2 += k * k;
+      }
+      if (!convex_) st.rays += std::uint64_t(out.valid);
+      out.k /= m;
+      out.kv /= m;
+      out.kv2 /= m;
+      return out;
+    };
+    const auto t0 = Clock::now();
+    const Sum decide = draw(kCutSamples);
+    st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    const double se = std::sqrt(std::max(0.0, decide.kv2 - decide.kv * decide.kv) / kCutSamples);
+    const double bmax = std::max(va.b[0], vb.b[0]);
+    // The error of the flux into each side: the standard error, and the kernel's share where
+    // its rays disagree (a partly hidden pair spreads its mean, as kernel links do).
+    const bool partial = decide.seen > 0 && decide.seen < decide.valid;
+    double err = (se + (partial ? decide.k / kPartialShare : 0.0)) * bmax;
+    if (decide.valid == 0) err = 0;  // nothing in front of anything: no light either way
+    const double eta = decide.kv > 0 ? err / (decide.kv * bmax) : 0.0;
+    if (split_worst(va.cluster ? err * (vb.b[0] / bmax) : 0.0, vb.cluster ? err * (va.b[0] / bmax) : 0.0)) {
+      ++st.split_cut;
+      return;
+    }
+    const auto t1 = Clock::now();
+    const Sum value = draw(kCutSamples);
+    st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
+    if (!(value.kv > 0)) {
+      ++st.hidden;
+      return;
+    }
+    RefLink l;
+    l.a = ra;
+    l.b = rb;
+    l.k = float(value.kv);
+    l.pool = kConstantOnly;
+    l.vis = float(value.kv / value.k);
+    l.eta_a = float(va.cluster ? eta : 0.0);
+    l.eta_b = float(vb.cluster ? eta : 0.0);
+    ++st.sampled_links;
+    w.out.links.push_back(l);
+  };
+
+  // Nodes of which no group faces any group of the other (pieces of one plane, the two sides
+  // of a wall) exchange nothing, however near they are.
+  {
+    bool facing = false;
+    for (int g = 0; g < va.ng && !facing; ++g)
+      for (int hh = 0; hh < vb.ng && !facing; ++hh) {
+        const Group &G = va.groups[g], &H = vb.groups[hh];
+        const double tol_g = coplanar_tolerance_ + G.radius_m * std::sin(G.spread_rad);
+        const double tol_h = coplanar_tolerance_ + H.radius_m * std::sin(H.spread_rad);
+        facing = heights(H, G.normal, G.centroid_m).second > tol_g && heights(G, H.normal, H.centroid_m).second > tol_h;
+      }
+    if (!facing) return;
+  }
   if (r < kSeparation * sum_radii) {
+    auto patches = [&](const View &v) { return v.cluster ? h_.node(v.id).leaf_end - h_.node(v.id).leaf_begin : 1u; };
+    if (s_.near_field_patches > 0 && patches(va) <= s_.near_field_patches && patches(vb) <= s_.near_field_patches)
+      return;  // a rough estimate leaves the near field out
+    ++st.split_near;
     split(bigger_cluster());
     return;
   }
   double K[kMaxGroups][kMaxGroups];
   double phi_a = 0, phi_b = 0, k_total = 0, err_a = 0, err_b = 0;
-  bool straddle = false;
+  bool cut = false;  // a group's centroid behind (or in) the other's plane, yet part in front
   const double integral = kIntegral * std::pow(sum_radii / r, 4);
   for (int g = 0; g < va.ng; ++g)
     for (int hh = 0; hh < vb.ng; ++hh) {
@@ -335,14 +503,24 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
       const auto [h_lo, h_hi] = heights(H, G.normal, G.centroid_m);
       const auto [g_lo, g_hi] = heights(G, H.normal, H.centroid_m);
       if (h_hi <= tol_g || g_hi <= tol_h) continue;  // wholly behind (or in) one another's plane
-      if (h_lo < -tol_g || g_lo < -tol_h) straddle = true;
+      // A group that the other's plane cuts (the plane of a wall runs on through far rooms):
+      // the smooth kernel counts its part behind, at most |lowest height| / centroid height
+      // of the pair's flux. A centroid behind the plane leaves the kernel nothing to hold.
+      const double m_h = G.normal.dot(H.centroid_m - G.centroid_m), m_g = H.normal.dot(G.centroid_m - H.centroid_m);
+      double behind = 0;
+      if (h_lo < -tol_g) behind = m_h > tol_g ? -h_lo / m_h : 1e9;
+      if (g_lo < -tol_h) behind = std::max(behind, m_g > tol_h ? -g_lo / m_g : 1e9);
+      if (behind >= 1) {
+        cut = true;
+        continue;
+      }
       K[g][hh] = group_kernel(G, H);
       k_total += K[g][hh];
       // The pair's error: what the linear representation leaves of the kernel's variation
       // across a cluster's group (its irradiance, and the weight of its radiosity, are
-      // linear over it), and the kernel's remainder. An element's own extent is the dense
-      // solve's too.
-      double eta = integral;
+      // linear over it), the kernel's remainder, and the part behind a cutting plane. An
+      // element's own extent is the dense solve's too.
+      double eta = integral + behind;
       if (va.cluster) eta += kernel_residual(G, H.centroid_m, H.normal);
       if (vb.cluster) eta += kernel_residual(H, G.centroid_m, G.normal);
       phi_a += K[g][hh] * vb.b[hh];
@@ -350,17 +528,25 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
       err_a += K[g][hh] * vb.b[hh] * eta;
       err_b += K[g][hh] * va.b[g] * eta;
     }
-  // Groups partly behind one another: the kernel (a smooth cosine) does not hold there, and
-  // its flux is unknown. The pieces are judged apart, down to the dense pairs if need be.
-  if (straddle) {
-    split(bigger_cluster());
+  // A pair of groups the kernel cannot hold (a plane cuts one through its centroid): with one
+  // group a side, sampled; otherwise the pieces are judged apart.
+  if (cut) {
+    if (va.ng == 1 && vb.ng == 1) {
+      sample_cut();
+    } else {
+      ++st.split_cut;
+      split(bigger_cluster());
+    }
     return;
   }
   if (!(k_total > 0)) return;
   // As factors of the flux, for rechecks under a new estimate; elements never split here.
   const double eta_a = va.cluster && phi_a > 0 ? err_a / phi_a : 0.0;
   const double eta_b = vb.cluster && phi_b > 0 ? err_b / phi_b : 0.0;
-  if (split_worst(phi_a * eta_a, phi_b * eta_b)) return;
+  if (split_worst(phi_a * eta_a, phi_b * eta_b)) {
+    ++st.split_error;
+    return;
+  }
 
   // Visibility: rays between points of the two nodes, each weighted by the kernel
   // cosθ cosθ' / r⁴ of its ends (both sampled uniformly in area). When n rays agree, the
@@ -370,33 +556,22 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   // The flux in units of ε, the worse direction's.
   const double phi = std::max(phi_a / eps_a, phi_b / eps_b) * eps;
   if (phi > kMaxRays * eps) {
+    ++st.split_visibility;
     split(bigger_cluster());
+    return;
+  }
+  if (convex_) {  // nothing can come between: wholly visible
+    RefLink l;
+    l.a = ra;
+    l.b = rb;
+    l.eta_a = float(eta_a);
+    l.eta_b = float(eta_b);
+    store(l, K, 1.0, va, vb, w);
+    ++st.kernel_links;
     return;
   }
   const int nr = std::clamp(int(std::ceil(eps > 0 ? phi / eps : double(kMaxRays))), kMinRays, kMaxRays);
   detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kKernelSalt));
-  // Sample t on a side: an element uniformly in area; a cluster by radix descent over its
-  // children (every part tried before any twice), weighted by area over probability.
-  // Each end also gives its radiosity estimate (its patch's), which weighs the ray below.
-  auto point_on = [&](const View &v, std::uint64_t t, double u2, double u3, Vec3 *n, double *weight, double *b) {
-    if (!v.cluster) {
-      *n = v.normal;
-      *weight = v.area;
-      *b = v.b[0];
-      return detail::square_to_triangle(v.tri[0], v.tri[1], v.tri[2], u2, u3);
-    }
-    std::uint32_t patch = 0;
-    const Vec3 p = h_.sample(v.id, t, u2, u3, n, weight, &patch);
-    *b = group_b_[h_.node(patch).group_begin];
-    return p;
-  };
-  // The two sides take the even and the odd bits of t, so that their parts pair up in every
-  // combination.
-  auto bits = [](std::uint64_t t, int first) {
-    std::uint64_t out = 0;
-    for (int b = 0; b < 32; ++b) out |= ((t >> (2 * b + first)) & 1u) << b;
-    return out;
-  };
   struct Rays {
     int valid = 0, seen = 0;
     double wsum = 0, wvis = 0;
@@ -413,8 +588,8 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
       u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
       Vec3 na, nb;
       double wa, wb, ba, bb;
-      const Vec3 x = point_on(va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
-      const Vec3 y = point_on(vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
+      const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
+      const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
       const Vec3 dd = y - x;
       const double r2 = dd.squaredNorm();
       // The kernel, and the flux the ray carries both ways: where a cluster holds a bright
@@ -448,7 +623,10 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   l.b = rb;
   l.eta_a = float(partial && va.cluster ? std::max(eta_a, 1.0) / kPartialShare : eta_a);
   l.eta_b = float(partial && vb.cluster ? std::max(eta_b, 1.0) / kPartialShare : eta_b);
-  if (partial && split_worst(phi_a * l.eta_a, phi_b * l.eta_b)) return;
+  if (partial && split_worst(phi_a * l.eta_a, phi_b * l.eta_b)) {
+    ++st.split_partial;
+    return;
+  }
   const auto t1 = Clock::now();
   // A penumbra (the decision's rays disagreed): the visible fraction is what the estimate
   // hinges on, so it takes more rays, in proportion to the flux, as the dense estimator's
@@ -467,17 +645,9 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     l.eta_a = float(va.cluster ? std::max(eta_a, 1.0) / kPartialShare : eta_a);
     l.eta_b = float(vb.cluster ? std::max(eta_b, 1.0) / kPartialShare : eta_b);
   }
-  l.vis = float(vis);
-  if (va.ng == 1 && vb.ng == 1) {
-    l.k = float(K[0][0] * vis);
-  } else {
-    l.pool = std::uint32_t(w.out.pool.size());
-    for (int g = 0; g < va.ng; ++g)
-      for (int hh = 0; hh < vb.ng; ++hh) w.out.pool.push_back(float(K[g][hh] * vis));
-  }
   if (partial) ++st.partial_links;
   ++st.kernel_links;
-  w.out.links.push_back(l);
+  store(l, K, vis, va, vb, w);
 }
 
 RefineOutput Refiner::refine(const std::vector<std::pair<NodeRef, NodeRef>> &pairs,
@@ -504,7 +674,7 @@ RefineOutput Refiner::refine(const std::vector<std::pair<NodeRef, NodeRef>> &pai
   for (auto &p : parts) {
     const std::uint32_t base = std::uint32_t(out.pool.size());
     for (RefLink l : p.links) {
-      if (l.pool != kNone) l.pool += base;
+      if (l.pool != kNone && l.pool != kConstantOnly) l.pool += base;
       out.links.push_back(l);
     }
     out.pool.insert(out.pool.end(), p.pool.begin(), p.pool.end());
@@ -528,7 +698,7 @@ std::vector<std::pair<NodeRef, NodeRef>> Refiner::expand_root(std::size_t target
     for (Work &w : works) {
       const std::uint32_t base = std::uint32_t(out.pool.size());
       for (RefLink l : w.out.links) {
-        if (l.pool != kNone) l.pool += base;
+        if (l.pool != kNone && l.pool != kConstantOnly) l.pool += base;
         out.links.push_back(l);
       }
       out.pool.insert(out.pool.end(), w.out.pool.begin(), w.out.pool.end());
@@ -544,7 +714,7 @@ std::vector<std::pair<NodeRef, NodeRef>> Refiner::expand_root(std::size_t target
 void Refiner::flux(const Link &l, const std::vector<float> &pool, double *into_a, double *into_b) const {
   const Node &na = h_.node(l.a), &nb = h_.node(l.b);
   double fa = 0, fb = 0;
-  if (l.pool == kNone) {
+  if (l.pool == kNone || l.pool == kConstantOnly) {
     fa = double(l.k) * group_b_[nb.group_begin];
     fb = double(l.k) * group_b_[na.group_begin];
   } else {

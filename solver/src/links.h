@@ -11,6 +11,7 @@
 #pragma once
 
 #include "hierarchy.h"
+#include "occluders.h"
 
 #include "lightwell/form_factors.h"
 
@@ -21,10 +22,15 @@
 
 namespace lw::hr {
 
+// Link::pool of a link whose one coefficient k carries a constant irradiance only (no linear
+// term): a pair that a plane cuts, estimated by Monte Carlo.
+constexpr std::uint32_t kConstantOnly = 0xfffffffeu;
+
 struct Link {
   std::uint32_t a = 0, b = 0;  // node ids
   float k = 0;                 // one group each side: K (m²)
-  std::uint32_t pool = kNone;  // more groups: G_a × G_b coefficients (row-major) at pool[pool]
+  std::uint32_t pool = kNone;  // more groups: G_a × G_b coefficients (row-major) at pool[pool];
+                               // kNone or kConstantOnly: k alone
   float eta_a = 0, eta_b = 0;  // the oracle's error factors of the flux into a and into b
   float vis = 1;               // visible fraction (weighted by the kernel), in (0, 1]
 };
@@ -40,6 +46,10 @@ struct RefLink {
 struct OracleSettings {
   double epsilon_lm = 0;      // flux a link may carry wrongly (lm, photometric)
   double min_element_m = 0;   // an element splits while its longest edge is ≥ 2 × this
+  // A rough estimate only (the hierarchical solve's first, coarse pass): pairs too close for
+  // the kernel whose nodes both hold at most this many patches are left out, not refined to
+  // the dense estimator. 0: off.
+  std::uint32_t near_field_patches = 0;
   FormFactorSettings form_factors;  // element pairs: the dense estimator's rays and seed
 };
 
@@ -49,7 +59,13 @@ struct RefineStats {
   std::uint64_t kernel_links = 0;   // accepted: a cluster on one side at least
   std::uint64_t partial_links = 0;  // accepted while partly hidden (at the minimum size)
   std::uint64_t hidden = 0;         // found hidden: dropped, never refined
-  std::uint64_t splits = 0;         // pairs split into their children's
+  std::uint64_t sampled_links = 0;  // accepted: a plane cuts a side, the kernel sampled
+  std::uint64_t splits = 0;         // pairs split into their children's, for these reasons:
+  std::uint64_t split_near = 0;     //   too close for the kernel
+  std::uint64_t split_cut = 0;      //   a plane cuts a side of many groups
+  std::uint64_t split_error = 0;    //   the oracle's error over ε
+  std::uint64_t split_visibility = 0;  // too much flux to judge with the rays allowed
+  std::uint64_t split_partial = 0;  //   partly hidden
   std::uint64_t rays = 0;
   double visibility_seconds = 0;    // thread-seconds spent casting rays
   void operator+=(const RefineStats &o);
@@ -92,8 +108,9 @@ public:
 
   const OracleSettings &settings() const { return s_; }
 
-private:
   struct Work;
+
+private:
   void evaluate(NodeRef a, NodeRef b, Work &w) const;
 
   const Hierarchy &h_;
@@ -101,6 +118,10 @@ private:
   OracleSettings s_;
   const std::vector<double> &group_b_, &group_tol_;
   double coplanar_tolerance_ = 0;
+  // Scenes with few occluders skip the rays of pairs none can come between (form_factors.h's
+  // cull_unoccludable); with none at all (a convex room), every link is wholly visible.
+  OccluderSet occluders_;
+  bool convex_ = false;
 };
 
 // The first-order part of a kernel link: ∇_d k of the point kernel k = (n_g·d)(−n_h·d)/|d|⁴ at

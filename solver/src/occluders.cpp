@@ -51,6 +51,7 @@ OccluderSet::OccluderSet(const PatchMesh &mesh, double tolerance_m, double epsil
 
   std::vector<unsigned char> hull(n, 0);
   std::atomic<std::uint64_t> work{0};
+  std::atomic<std::size_t> occluders{0};
   std::atomic<bool> gave_up{false};
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     if (gave_up.load(std::memory_order_relaxed)) return;
@@ -60,6 +61,9 @@ OccluderSet::OccluderSet(const PatchMesh &mesh, double tolerance_m, double epsil
     for (; k < points.size(); ++k)
       if (p.normal.dot(points[k]) - offset < -tolerance_) break;
     hull[i] = k == points.size();
+    // Past kMaxOccluders culling is off whatever the rest would show: stop at once (a
+    // building's hull patches would each scan every vertex).
+    if (!hull[i] && occluders.fetch_add(1, std::memory_order_relaxed) + 1 > kMaxOccluders) gave_up = true;
     if (work.fetch_add(k + 1, std::memory_order_relaxed) > kMaxHullWork) gave_up = true;
   });
   if (gave_up) return;

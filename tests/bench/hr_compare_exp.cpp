@@ -17,6 +17,7 @@ int main(int argc, char **argv) {
   if (argc > 4) hs.hierarchical.min_element_m = std::atof(argv[4]);
   if (getenv("PASSES")) hs.hierarchical.max_passes = std::atoi(getenv("PASSES"));
   SolveSettings gs; gs.method = argc > 5 ? parse_method(argv[5]) : SolveMethod::GaussSeidel; gs.progressive_tolerance = 1e-4;
+  if (getenv("DENSE_VS_DENSE")) { hs = gs; hs.form_factors.seed = 12345; }
   auto t0 = std::chrono::steady_clock::now();
   const RadiositySolution a = solve_radiosity(s, mesh, rays, hs);
   auto t1 = std::chrono::steady_clock::now();
@@ -26,7 +27,10 @@ int main(int argc, char **argv) {
     std::chrono::duration<double>(t1-t0).count(), method_name(b.method), std::chrono::duration<double>(t2-t1).count(), a.energy.absorbed_lm, b.energy.absorbed_lm, a.energy.escaped_lm, b.energy.escaped_lm);
   std::map<std::string, std::array<double,4>> by;
   const PatchMesh &la = a.patches(mesh);
-  for (std::size_t f = 0; f < la.size(); ++f) { auto &x = by[s.surfaces[la[f].surface].name]; x[0] += la[f].area_m2 * luminance_y(a.radiosity[f]); x[1] += la[f].area_m2; x[3] += la[f].area_m2 * luminance_y(a.irradiance_lx[f]); }
+  std::map<std::string, double> da, db;
+  for (std::size_t f = 0; f < la.size(); ++f) { auto &x = by[s.surfaces[la[f].surface].name]; x[0] += la[f].area_m2 * luminance_y(a.radiosity[f]); x[1] += la[f].area_m2; x[3] += la[f].area_m2 * luminance_y(a.irradiance_lx[f]); da[s.surfaces[la[f].surface].name] += la[f].area_m2 * luminance_y(a.direct_points_lx[f]); }
+  for (std::size_t f = 0; f < mesh.size(); ++f) db[s.surfaces[mesh[f].surface].name] += mesh[f].area_m2 * luminance_y(b.direct_points_lx[f]);
+  if (getenv("DIRECT")) for (auto &[k, v] : da) if (std::abs(v / db[k] - 1) > 0.01) std::printf("  direct %-26s %.4g vs %.4g (%+.2f%%)\n", k.c_str(), v, db[k], 100 * (v / db[k] - 1));
   std::map<std::string, double> gb, gh;
   for (std::size_t f = 0; f < mesh.size(); ++f) { by[s.surfaces[mesh[f].surface].name][2] += mesh[f].area_m2 * luminance_y(b.radiosity[f]); gh[s.surfaces[mesh[f].surface].name] += mesh[f].area_m2 * luminance_y(b.irradiance_lx[f]); }
   for (auto &[k, v] : by) std::printf("  %-28s B %+.2f%%  H %+.2f%%\n", k.c_str(), 100 * (v[0] / v[2] - 1), 100 * (v[3] / gh[k] - 1));
@@ -62,7 +66,9 @@ int main(int argc, char **argv) {
   double worst = 0, worst_avg = 0;
   for (const auto &g : s.grids) {
     const GridResult ga = grid_illuminance(s, g, mesh, rays, ff, a), gb2 = grid_illuminance(s, g, mesh, rays, ff, b);
-    double w = 0; for (std::size_t k = 0; k < ga.points.size(); ++k) w = std::max(w, std::abs(ga.points[k].total_lx() / gb2.points[k].total_lx() - 1));
+    double w = 0; std::size_t wk = 0;
+    for (std::size_t k = 0; k < ga.points.size(); ++k) { const double e = std::abs(ga.points[k].total_lx() / gb2.points[k].total_lx() - 1); if (e > w) w = e, wk = k; }
+    if (getenv("WORST") && w > 0.01) std::printf("  worst %s point %zu at (%.2f %.2f %.2f): direct %.4g vs %.4g, indirect %.4g vs %.4g\n", g.name.c_str(), wk, ga.points[wk].position_m.x(), ga.points[wk].position_m.y(), ga.points[wk].position_m.z(), ga.points[wk].direct_lx, gb2.points[wk].direct_lx, ga.points[wk].indirect_lx, gb2.points[wk].indirect_lx);
     worst = std::max(worst, w); worst_avg = std::max(worst_avg, std::abs(ga.e_avg_lx / gb2.e_avg_lx - 1));
     if (s.grids.size() < 8) std::printf("  grid %s: Eavg %.4g vs %.4g (%+.2f%%), worst point %.2f%%\n", g.name.c_str(), ga.e_avg_lx, gb2.e_avg_lx, 100 * (ga.e_avg_lx / gb2.e_avg_lx - 1), 100 * w);
   }

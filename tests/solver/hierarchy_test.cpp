@@ -1,5 +1,6 @@
 // The hierarchy's invariants and the link oracle's pieces, tested against brute force
 // (docs/hierarchical.md): these tests see the solver's private headers.
+#include "ff_kernels.h"
 #include "hierarchy.h"
 #include "links.h"
 
@@ -521,3 +522,24 @@ TEST(Oracle, TransportAudit) {
 
 }  // namespace
 }  // namespace lw::hr
+
+namespace lw::ff {
+namespace {
+
+// The contour integral's atan2 against libm's, over every octant and the axes.
+TEST(Kernels, FastAtan2MatchesLibm) {
+  double worst = 0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double ang = M_PI * i / 20000;
+    for (double r : {1e-12, 1e-3, 1.0, 7e5}) {
+      const double y = r * std::sin(ang), x = r * std::cos(ang);
+      worst = std::max(worst, std::abs(atan2_nonneg(std::max(0.0, y), x) - std::atan2(std::max(0.0, y), x)));
+    }
+  }
+  EXPECT_LT(worst, 2e-10);
+  EXPECT_EQ(atan2_nonneg(0, 0), 0.0);
+  EXPECT_NEAR(atan2_nonneg(0, -1), M_PI, 1e-15);
+}
+
+}  // namespace
+}  // namespace lw::ff

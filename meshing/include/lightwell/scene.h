@@ -115,7 +115,7 @@ struct SolverSettings {
   std::uint64_t seed = 1;
   double memory_budget_gib = 2.0;    // dense matrix or hierarchical links budget
   int max_iterations = 1000;
-  double link_tolerance = 0.01;      // hierarchical: τ, a link's flux error over a mean patch's flux
+  double link_tolerance = 0.03;      // hierarchical: τ, a link's flux error over a mean patch's flux
   double min_element_m = 0;          // hierarchical: smallest element edge (m); 0: max_edge_m / 4
 };
 

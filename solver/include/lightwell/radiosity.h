@@ -22,12 +22,15 @@ const char *method_name(SolveMethod m);
 
 // Hierarchical radiosity with clustering (docs/hierarchical.md).
 struct HierarchicalSettings {
-  // τ: a link may carry wrongly at most ε = τ × Σ_i A_i B_i / N, the mean flux of a patch (lm).
-  double link_tolerance = 0.01;
+  // τ: a link may carry wrongly at most ε = τ × Σ_i A_i B_i / N, the mean flux of a patch (lm),
+  // times its receiver's irradiance over the scene's mean (at least 0.1, at most 1).
+  double link_tolerance = 0.03;
   // Elements below the patches split while their longest edge is at least twice this (m);
   // 0: a quarter of the scene's max_edge_m.
   double min_element_m = 0;
   int max_passes = 6;  // refine → solve passes at most
+  // Refinement has settled when a pass splits fewer than this share of the links.
+  double settled_share = 0.01;
 };
 
 // Past this many patches, `auto` solves hierarchically: there it is faster than the dense
