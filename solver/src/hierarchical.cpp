@@ -6,6 +6,7 @@
 
 #include "convergence.h"
 #include "direct_light.h"
+#include "transport.h"
 
 #include <tbb/parallel_for.h>
 
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <numeric>
 #include <stdexcept>
 
@@ -23,7 +25,6 @@ namespace {
 
 using namespace hr;
 
-constexpr std::uint32_t kSideB = 0x80000000u;  // adjacency entry: the node is the link's b side
 // Candidate pairs are shared among threads once the root's interaction is expanded to this many.
 constexpr std::size_t kExpandTarget = 8192;
 // The estimate's coarse pass: ε this many times the solve's, to a loose tolerance.
@@ -87,9 +88,7 @@ private:
   void build_adjacency();
 
   // ---- the operator and the solve --------------------------------------------------------
-  void apply(const std::vector<Rgb> &b, std::vector<Rgb> &h);
-  void pull(const std::vector<Rgb> &b);
-  void resize_state();
+  void apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) { transport_->apply(b, h); }
   void set_estimate();
   bool solve(double tolerance);
   double epsilon() const;
@@ -121,14 +120,7 @@ private:
 
   std::vector<Link> links_;
   std::vector<float> pool_;
-  std::vector<std::uint64_t> adj_begin_;
-  std::vector<std::uint32_t> adj_;
-  std::vector<std::vector<std::uint32_t>> levels_;
-  // Per group: its flux Σ A B (lm) and first moment Σ A B (c − c_g) (lm m; rows x, y, z,
-  // columns R, G, B); then the gathered flux (lm) → irradiance at its centroid (lx), and the
-  // irradiance gradient over it (lx/m).
-  std::vector<Rgb> s0_, h0_;
-  std::vector<Eigen::Matrix3d> s1_, grad_;
+  std::unique_ptr<Transport> transport_;
   RefineStats refine_stats_;
 };
 
@@ -274,121 +266,17 @@ void Solver::add_links(RefineOutput &&out) {
   refine_stats_ += out.stats;
 }
 
-void Solver::build_adjacency() {
-  const std::size_t n = h_->size();
-  adj_begin_.assign(n + 1, 0);
-  for (const Link &l : links_) ++adj_begin_[l.a + 1], ++adj_begin_[l.b + 1];
-  for (std::size_t i = 0; i < n; ++i) adj_begin_[i + 1] += adj_begin_[i];
-  adj_.resize(adj_begin_[n]);
-  std::vector<std::uint64_t> fill(adj_begin_.begin(), adj_begin_.end() - 1);
-  for (std::size_t e = 0; e < links_.size(); ++e) {
-    adj_[fill[links_[e].a]++] = std::uint32_t(e);
-    adj_[fill[links_[e].b]++] = std::uint32_t(e) | kSideB;
-  }
-  levels_ = h_->levels();
-  resize_state();
-}
-
-void Solver::resize_state() {
-  s0_.assign(h_->group_count(), Rgb::Zero());
-  h0_.assign(h_->group_count(), Rgb::Zero());
-  s1_.assign(h_->group_count(), Eigen::Matrix3d::Zero());
-  grad_.assign(h_->group_count(), Eigen::Matrix3d::Zero());
-}
-
-// H = F B over the hierarchy: pull (each group's flux and its first moment up the tree),
-// gather (each node's flux and irradiance gradient from its links), push (irradiance down the
-// tree, linear over each group), read at the leaves' centroids.
-void Solver::pull(const std::vector<Rgb> &b) {
-  const Hierarchy &H = *h_;
-  for (std::size_t d = levels_.size(); d-- > 0;) {
-    tbb::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
-      const std::uint32_t id = levels_[d][i];
-      const Node &nd = H.node(id);
-      if (nd.is_leaf()) {
-        s0_[nd.group_begin] = nd.area_m2 * b[leaf_of_[id]];
-        s1_[nd.group_begin].setZero();
-        return;
-      }
-      for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count; ++g) {
-        s0_[g] = Rgb::Zero();
-        s1_[g].setZero();
-      }
-      for (int k = 0; k < nd.child_count; ++k) {
-        const Node &c = H.node(H.child(nd, k));
-        for (std::uint32_t g = c.group_begin; g < c.group_begin + c.group_count; ++g) {
-          const Group &G = H.group(g);
-          const Vec3 shift = G.centroid_m - H.group(G.parent).centroid_m;
-          s0_[G.parent] += s0_[g];
-          s1_[G.parent] += s1_[g] + shift * s0_[g].matrix().transpose();
-        }
-      }
-    });
-  }
-}
-
-void Solver::apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) {
-  const Hierarchy &H = *h_;
-  pull(b);
-  tbb::parallel_for(std::size_t(0), H.size(), [&](std::size_t id) {
-    const Node &nd = H.node(std::uint32_t(id));
-    for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count; ++g) {
-      h0_[g] = Rgb::Zero();
-      grad_[g].setZero();
-    }
-    for (std::uint64_t e = adj_begin_[id]; e < adj_begin_[id + 1]; ++e) {
-      const bool side_b = (adj_[e] & kSideB) != 0;
-      const Link &l = links_[adj_[e] & ~kSideB];
-      const Node &o = H.node(side_b ? l.a : l.b);
-      if ((nd.is_element() && o.is_element()) || l.pool == kConstantOnly) {  // constant only
-        h0_[nd.group_begin] += double(l.k) / H.group(o.group_begin).area_m2 * s0_[o.group_begin];
-        continue;
-      }
-      // A kernel link: per pair of groups, the moment-corrected flux, the source's first
-      // moment, and the gradient it makes over the receiving group.
-      const float *K = l.pool == kNone ? &l.k : pool_.data() + l.pool;
-      const std::uint32_t gb = side_b ? nd.group_count : o.group_count;  // the pool is a-major
-      const double vis_pi = double(l.vis) / M_PI;
-      for (std::uint32_t g = 0; g < nd.group_count; ++g)
-        for (std::uint32_t hh = 0; hh < o.group_count; ++hh) {
-          const double k = side_b ? K[hh * gb + g] : K[g * gb + hh];
-          if (!(k > 0)) continue;
-          const std::uint32_t rg = nd.group_begin + g, sg = o.group_begin + hh;
-          const Group &R = H.group(rg), &S = H.group(sg);
-          const Vec3 grad_d = kernel_gradient(R, S);  // d from the receiver to the source
-          h0_[rg] += k / S.area_m2 * s0_[sg] + (vis_pi * R.area_m2) * (grad_d.transpose() * s1_[sg]).transpose().array();
-          grad_[rg] -= vis_pi * grad_d * s0_[sg].matrix().transpose();
-        }
-    }
-  });
-  for (std::size_t d = 0; d < levels_.size(); ++d) {
-    tbb::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
-      const Node &nd = H.node(levels_[d][i]);
-      for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count; ++g) {
-        const Group &G = H.group(g);
-        h0_[g] /= G.area_m2;
-        if (G.parent == kNone) continue;
-        const Vec3 shift = G.centroid_m - H.group(G.parent).centroid_m;
-        h0_[g] += h0_[G.parent] + (shift.transpose() * grad_[G.parent]).transpose().array();
-        grad_[g] += grad_[G.parent];
-      }
-    });
-  }
-  h.resize(leaves_.size());
-  tbb::parallel_for(std::size_t(0), leaves_.size(),
-                    [&](std::size_t i) { h[i] = h0_[H.node(leaves_[i]).group_begin]; });
-}
+void Solver::build_adjacency() { transport_ = std::make_unique<Transport>(*h_, links_, pool_, leaves_, leaf_of_); }
 
 // The oracle's estimate from leaf radiosities: each group's mean, photometric.
 void Solver::set_estimate() {
-  levels_ = h_->levels();
-  resize_state();
+  build_adjacency();
   const std::size_t n = leaves_.size(), ng = h_->group_count();
   std::vector<Rgb> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = radiosity(leaves_[i]);
-  pull(v);
+  transport_->pull(v);
   estimate_.b.resize(ng);
-  for (std::size_t g = 0; g < ng; ++g) estimate_.b[g] = luminance_y(s0_[g]) / h_->group(std::uint32_t(g)).area_m2;
+  for (std::size_t g = 0; g < ng; ++g) estimate_.b[g] = luminance_y(transport_->flux(std::uint32_t(g))) / h_->group(std::uint32_t(g)).area_m2;
   // Each group's irradiance over the scene's mean, floored: ε's share for links into it.
   double irr = 0, area = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -397,11 +285,11 @@ void Solver::set_estimate() {
     irr += h_->node(id).area_m2 * luminance_y(v[i]);
     area += h_->node(id).area_m2;
   }
-  pull(v);
+  transport_->pull(v);
   const double mean = irr / area;
   estimate_.tolerance.resize(ng);
   for (std::size_t g = 0; g < ng; ++g) {
-    const double h = luminance_y(s0_[g]) / h_->group(std::uint32_t(g)).area_m2;
+    const double h = luminance_y(transport_->flux(std::uint32_t(g))) / h_->group(std::uint32_t(g)).area_m2;
     estimate_.tolerance[g] = mean > 0 ? std::clamp(h / mean, kDimFloor, 1.0) : 1.0;
   }
 }
@@ -525,6 +413,7 @@ void Solver::run() {
   std::vector<std::uint8_t> replaced;
   bool converged = false;
   double refine_s = 0, solve_s = 0;
+  double last_pass1_bytes = std::numeric_limits<double>::infinity();
   // An estimate first: a coarse solve (ε × kEstimateCoarsening, no elements below the
   // patches, the near field between small clusters left out), whose links are then dropped. Pass 1 judges every link by where light really
   // goes, not by the ambient guess: what it finds hidden it drops for good, and a dim space
@@ -586,6 +475,18 @@ void Solver::run() {
     }
     if (link_bytes(links_.size() + out.links.size(), pool_.size() + out.pool.size()) > budget) {
       if (pass == 1) {  // coarser links until they fit
+        const double bytes = link_bytes(out.links.size(), out.pool.size());
+        // Past ε = the whole flux no link errs too much: what is left (the near field) is the
+        // least the scene needs, and so it is for links that stop getting fewer.
+        if (tau_ >= double(mesh_.size()) || bytes > 0.95 * last_pass1_bytes) {
+          char buf[300];
+          std::snprintf(buf, sizeof buf,
+                        "memory_budget_gib %.3g is too small for this scene's links: they need %.3g GiB at least "
+                        "(link tolerance %.3g); raise the budget or coarsen the patches",
+                        st_.memory_budget_gib, bytes / double(1ull << 30), tau_);
+          throw std::runtime_error(buf);
+        }
+        last_pass1_bytes = bytes;
         tau_ *= 2;
         char buf[160];
         std::snprintf(buf, sizeof buf, "links over the memory budget: link tolerance raised to %.3g", tau_);
@@ -639,14 +540,21 @@ void Solver::finish(bool converged) {
   // Each group's mean radiosity and own exitance, for the grids.
   std::vector<Rgb> e(n);
   for (std::size_t i = 0; i < n; ++i) e[i] = emission_[leaves_[i]];
-  pull(e);
-  hs_->group_e.resize(h_->group_count());
-  for (std::size_t g = 0; g < h_->group_count(); ++g) hs_->group_e[g] = s0_[g] / h_->group(std::uint32_t(g)).area_m2;
-  hs_->group_e1 = s1_;
-  pull(leaf_b_);
-  hs_->group_b.resize(h_->group_count());
-  for (std::size_t g = 0; g < h_->group_count(); ++g) hs_->group_b[g] = s0_[g] / h_->group(std::uint32_t(g)).area_m2;
-  hs_->group_b1 = s1_;
+  const std::size_t ng = h_->group_count();
+  hs_->group_e.resize(ng);
+  hs_->group_e1.resize(ng);
+  hs_->group_b.resize(ng);
+  hs_->group_b1.resize(ng);
+  transport_->pull(e);
+  for (std::uint32_t g = 0; g < ng; ++g) {
+    hs_->group_e[g] = transport_->flux(g) / h_->group(g).area_m2;
+    hs_->group_e1[g] = transport_->moment(g);
+  }
+  transport_->pull(leaf_b_);
+  for (std::uint32_t g = 0; g < ng; ++g) {
+    hs_->group_b[g] = transport_->flux(g) / h_->group(g).area_m2;
+    hs_->group_b1[g] = transport_->moment(g);
+  }
   hs_->form_factors = st_.form_factors;
   hs_->link_tolerance = tau_;
 
@@ -676,7 +584,10 @@ void Solver::finish(bool converged) {
   for (std::size_t f = 0; f < faces; ++f) hs_->row_sum[f] = row[face_leaf[f]][1];
   sol_.vertex_radiosity = vertex_values(out, sol_.radiosity);
 
-  // The books, photometric, over the leaves.
+  // The books, photometric, over the leaves. The links are symmetric (A F is), so what the
+  // leaves receive is Σ A B row: the escape is Σ A B (1 − row) net, not clamped per leaf. A
+  // leaf whose links' row passes 1 (their quadrature error, some ±1 % in a closed box) takes
+  // back what it over-delivers; clamping instead would book a closed room's noise as escape.
   EnergyBalance &eb = sol_.energy;
   double points_flux = 0, points_received = 0, irr_area = 0, area = 0;
   for (const auto &l : scene_.lights) points_flux += l.flux_lm();
@@ -688,7 +599,7 @@ void Solver::finish(bool converged) {
     const Rgb h_all = leaf_h_[i] + direct_lx_[id];
     eb.emitted_lm += a * luminance_y(emission_[id]);
     eb.absorbed_lm += a * luminance_y((1 - rho_[id]) * h_all);
-    eb.escaped_lm += a * luminance_y(leaf_b_[i]) * std::max(0.0, 1 - row[i][1]);
+    eb.escaped_lm += a * luminance_y(leaf_b_[i]) * (1 - row[i][1]);  // net: see below
     points_received += a * luminance_y(direct_lx_[id]);
     irr_area += a * luminance_y(h_all);
     area += a;
@@ -725,16 +636,9 @@ void Solver::finish(bool converged) {
   sol_.rays = rays_cast_ + refine_stats_.rays;
   sol_.hierarchy = hs_;
   // The links are not needed past the solve; the hierarchy and its radiosities are.
+  transport_.reset();
   std::vector<Link>().swap(links_);
   std::vector<float>().swap(pool_);
-  std::vector<std::uint32_t>().swap(adj_);
-  if (getenv("LW_REFINE_STATS"))
-    std::fprintf(stderr, "refine: %llu evaluated, %llu split (near %llu, cut %llu, error %llu, visibility %llu, partial %llu), %llu hidden, %llu sampled\n",
-                 (unsigned long long)refine_stats_.evaluated, (unsigned long long)refine_stats_.splits,
-                 (unsigned long long)refine_stats_.split_near, (unsigned long long)refine_stats_.split_cut,
-                 (unsigned long long)refine_stats_.split_error, (unsigned long long)refine_stats_.split_visibility,
-                 (unsigned long long)refine_stats_.split_partial, (unsigned long long)refine_stats_.hidden,
-                 (unsigned long long)refine_stats_.sampled_links);
   sol_.stages.push_back({"outputs (leaves, vertex radiosities)", seconds_since(t)});
   if (!converged) {
     char buf[200];

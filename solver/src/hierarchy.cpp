@@ -158,6 +158,7 @@ Hierarchy::Hierarchy(const PatchMesh &mesh) : mesh_(mesh) {
   }
   root_ = build_top(chunks, 0, chunks.size());
   if (nodes_[root_].is_element()) root_ = new_cluster({root_});  // a scene of one patch
+  drop_unreachable(n);
 
   // Tree order: every cluster's patches are one range of order_.
   order_.reserve(n);
@@ -194,6 +195,40 @@ Hierarchy::Hierarchy(const PatchMesh &mesh) : mesh_(mesh) {
   clusters_ = nodes_.size() - n;
   boxes_.clear();
   boxes_.shrink_to_fit();
+}
+
+// The region trees' nodes above their chunks are not in the final tree: drop them, keeping
+// the others' order (children before parents) and their groups.
+void Hierarchy::drop_unreachable(std::size_t patches) {
+  std::vector<std::uint8_t> reached(nodes_.size(), 0);
+  std::vector<std::uint32_t> stack{root_};
+  while (!stack.empty()) {
+    const std::uint32_t id = stack.back();
+    stack.pop_back();
+    reached[id] = 1;
+    for (int k = 0; k < nodes_[id].child_count; ++k) stack.push_back(child(nodes_[id], k));
+  }
+  std::vector<std::uint32_t> remap(nodes_.size(), kNone);
+  std::uint32_t next = 0;
+  for (std::size_t id = 0; id < nodes_.size(); ++id)
+    if (id < patches || reached[id]) remap[id] = next++;
+  std::vector<Node> nodes;
+  std::vector<std::uint32_t> children;
+  nodes.reserve(next);
+  children.reserve(next);
+  for (std::size_t id = 0; id < nodes_.size(); ++id) {
+    if (remap[id] == kNone) continue;
+    Node nd = nodes_[id];
+    if (nd.parent != kNone) nd.parent = remap[nd.parent];
+    const std::uint32_t first = nd.child_begin;
+    nd.child_begin = std::uint32_t(children.size());
+    for (int k = 0; k < nd.child_count; ++k) children.push_back(remap[children_[first + std::uint32_t(k)]]);
+    nodes.push_back(nd);
+  }
+  nodes_.swap(nodes);
+  children_.swap(children);
+  root_ = remap[root_];
+  nodes_[root_].parent = kNone;
 }
 
 std::uint32_t Hierarchy::new_cluster(const std::vector<std::uint32_t> &kids) {

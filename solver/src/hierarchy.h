@@ -159,6 +159,7 @@ public:
   static Group triangle_group(const std::array<Vec3, 3> &t, const Vec3 &normal);
 
 private:
+  void drop_unreachable(std::size_t patches);
   std::uint32_t new_cluster(const std::vector<std::uint32_t> &kids);
   std::uint32_t build_region(std::vector<std::uint32_t> &patches, std::size_t lo, std::size_t hi);
   std::uint32_t build_top(std::vector<std::uint32_t> &chunks, std::size_t lo, std::size_t hi);

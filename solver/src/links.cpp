@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 namespace lw::hr {
@@ -31,6 +32,10 @@ constexpr int kMinRays = 2;
 constexpr double kPenumbraRays = 16;
 constexpr int kMaxPenumbraRays = 256;
 constexpr int kMaxRays = 64;
+// A pair dropped as hidden before it splits takes kHiddenRays Φ/ε rays a set, two sets, at
+// most kMaxHiddenRays: see proven_hidden in evaluate().
+constexpr double kHiddenRays = 4;
+constexpr int kMaxHiddenRays = 256;
 constexpr std::uint64_t kElementSalt = 0x656c656d656e7473ull;  // "elements"
 constexpr std::uint64_t kKernelSalt = 0x6b65726e656c7321ull;   // "kernel!"
 constexpr std::uint64_t kCutSalt = 0x6375742d70616972ull;      // "cut-pair"
@@ -73,6 +78,19 @@ double point_kernel(const Vec3 &x, const Vec3 &nx, const Vec3 &y, const Vec3 &ny
 }
 
 }  // namespace
+
+double kernel_bound(const Group &g, const Group &h) {
+  const double d = (h.centroid_m - g.centroid_m).norm() - double(g.radius_m) - double(h.radius_m);
+  if (!(d > 0)) return std::numeric_limits<double>::infinity();
+  return g.area_m2 * h.area_m2 * ff::kInvPi / (d * d);
+}
+
+double kernel_error(const Group &g, const Group &h, bool g_cluster, bool h_cluster, double base) {
+  double eta = base;
+  if (g_cluster) eta += kernel_residual(g, h.centroid_m, h.normal);
+  if (h_cluster) eta += kernel_residual(h, g.centroid_m, g.normal);
+  return eta;
+}
 
 Vec3 kernel_gradient(const Group &g, const Group &h) {
   const Vec3 a = g.normal, b = -h.normal, d = h.centroid_m - g.centroid_m;
@@ -373,17 +391,6 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     l.vis = float(double(e.f) / e.f_unoccluded);
     if (partial) ++st.partial_links;
     ++st.element_links;
-    if (getenv("LW_PAIR_STATS")) {
-      static std::atomic<long> bins[8];
-      const double q = r / sum_radii;
-      bins[std::min(7, int(q))]++;
-      static std::atomic<long> total{0};
-      if (++total % 500000 == 0) {
-        std::fprintf(stderr, "element pairs by r/(ra+rb):");
-        for (int k = 0; k < 8; ++k) std::fprintf(stderr, " [%d]%ld", k, bins[k].load());
-        std::fprintf(stderr, "\n");
-      }
-    }
     w.out.links.push_back(l);
     return;
   }
@@ -393,6 +400,64 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   auto bigger_cluster = [&]() -> const View & {
     if (va.cluster && vb.cluster) return va.radius >= vb.radius ? va : vb;
     return va.cluster ? va : vb;
+  };
+  // Rays between the two nodes: each weighted by the kernel of its ends and the flux it
+  // carries both ways (see the visibility section below).
+  detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kKernelSalt));
+  struct Rays {
+    int valid = 0, seen = 0;
+    double wsum = 0, wvis = 0;
+  };
+  // One stratified set of nr rays of its own random shifts (stopping at the first visible one
+  // if asked: a decision that only needs to know whether any is).
+  auto cast = [&](int nr, bool until_visible = false) {
+    const std::uint64_t off = rng.next() >> 40;
+    const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
+    Rays out;
+    for (int t = 0; t < 2 * nr && out.valid < nr; ++t) {
+      const std::uint64_t ti = std::uint64_t(t) + off;
+      double u2 = (t + 0.5) / (2 * nr) + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
+      double v2 = detail::radical_inverse2(std::uint32_t(2 * nr - 1 - t)) + sb, v3 = (t + 0.5) / (2 * nr) + tb;
+      u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
+      Vec3 na, nb;
+      double wa, wb, ba, bb;
+      const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
+      const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
+      const Vec3 dd = y - x;
+      const double r2 = dd.squaredNorm();
+      // The kernel, and the flux the ray carries both ways: where a cluster holds a bright
+      // part (a luminaire in a ceiling), the visible fraction is that of its light.
+      const double flux = ba + bb > 0 ? ba + bb : 1.0;
+      const double wt = flux * wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2);
+      if (!(wt > 0)) continue;
+      ++out.valid;
+      const bool vis = rays_.visible(x, na, y, nb);
+      out.seen += vis;
+      out.wsum += wt;
+      out.wvis += vis ? wt : 0.0;
+      if (vis && until_visible) break;
+    }
+    st.rays += std::uint64_t(out.valid);
+    return out;
+  };
+  // A pair too near for the kernel that carries no light at all need not split: where its
+  // flux bound is small enough for rays to judge (kHiddenRays Φ/ε rays a set, so that a set
+  // that sees nothing misses at most about ε/kHiddenRays), a decision set whose rays all stop,
+  // then an independent set whose rays all stop too, drop it. Rooms behind walls so stop at
+  // the clusters that hold them. (Dropping pairs over ε this way too, before an error split,
+  // biased the rooms beyond a door by −0.5 %: the selection keeps only the sets that missed.)
+  auto proven_hidden = [&](double phi_bound) {
+    if (!(phi_bound * kHiddenRays <= kMaxHiddenRays * eps) || convex_) return false;
+    const int n = std::clamp(int(std::ceil(kHiddenRays * phi_bound / eps)), kMinRays, kMaxHiddenRays);
+    const auto t0 = Clock::now();
+    const Rays first = cast(n, true);
+    const bool hidden = first.valid > 0 && first.seen == 0 && [&] {
+      const Rays second = cast(n, true);
+      return second.valid > 0 && second.seen == 0;
+    }();
+    st.visibility_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (hidden) ++st.hidden;
+    return hidden;
   };
   // A pair of one group a side that a plane cuts: its clamped kernel and visible part by Monte
   // Carlo over both sides (the mean of area / probability × max(0, cos) max(0, cos') / r⁴ over
@@ -484,6 +549,11 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     auto patches = [&](const View &v) { return v.cluster ? h_.node(v.id).leaf_end - h_.node(v.id).leaf_begin : 1u; };
     if (s_.near_field_patches > 0 && patches(va) <= s_.near_field_patches && patches(vb) <= s_.near_field_patches)
       return;  // a rough estimate leaves the near field out
+    double bound = 0;  // the pair's flux at most, both ways
+    for (int g = 0; g < va.ng; ++g)
+      for (int hh = 0; hh < vb.ng; ++hh)
+        bound += kernel_bound(va.groups[g], vb.groups[hh]) * std::max(va.b[g], vb.b[hh]);
+    if (proven_hidden(bound)) return;
     ++st.split_near;
     split(bigger_cluster());
     return;
@@ -514,15 +584,10 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
         cut = true;
         continue;
       }
-      K[g][hh] = group_kernel(G, H);
+      // The moment-corrected kernel, never above its bound (the expansion cannot blow up).
+      K[g][hh] = std::min(group_kernel(G, H), kernel_bound(G, H));
       k_total += K[g][hh];
-      // The pair's error: what the linear representation leaves of the kernel's variation
-      // across a cluster's group (its irradiance, and the weight of its radiosity, are
-      // linear over it), the kernel's remainder, and the part behind a cutting plane. An
-      // element's own extent is the dense solve's too.
-      double eta = integral + behind;
-      if (va.cluster) eta += kernel_residual(G, H.centroid_m, H.normal);
-      if (vb.cluster) eta += kernel_residual(H, G.centroid_m, G.normal);
+      const double eta = kernel_error(G, H, va.cluster, vb.cluster, integral + behind);
       phi_a += K[g][hh] * vb.b[hh];
       phi_b += K[g][hh] * va.b[g];
       err_a += K[g][hh] * vb.b[hh] * eta;
@@ -543,7 +608,8 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   // As factors of the flux, for rechecks under a new estimate; elements never split here.
   const double eta_a = va.cluster && phi_a > 0 ? err_a / phi_a : 0.0;
   const double eta_b = vb.cluster && phi_b > 0 ? err_b / phi_b : 0.0;
-  if (split_worst(phi_a * eta_a, phi_b * eta_b)) {
+  if ((phi_a * eta_a > eps_a && va.splittable) || (phi_b * eta_b > eps_b && vb.splittable)) {
+    split_worst(phi_a * eta_a, phi_b * eta_b);
     ++st.split_error;
     return;
   }
@@ -571,41 +637,6 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     return;
   }
   const int nr = std::clamp(int(std::ceil(eps > 0 ? phi / eps : double(kMaxRays))), kMinRays, kMaxRays);
-  detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kKernelSalt));
-  struct Rays {
-    int valid = 0, seen = 0;
-    double wsum = 0, wvis = 0;
-  };
-  // One stratified set of nr rays of its own random shifts.
-  auto cast = [&](int nr) {
-    const std::uint64_t off = rng.next() >> 40;
-    const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
-    Rays out;
-    for (int t = 0; t < 2 * nr && out.valid < nr; ++t) {
-      const std::uint64_t ti = std::uint64_t(t) + off;
-      double u2 = (t + 0.5) / (2 * nr) + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
-      double v2 = detail::radical_inverse2(std::uint32_t(2 * nr - 1 - t)) + sb, v3 = (t + 0.5) / (2 * nr) + tb;
-      u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
-      Vec3 na, nb;
-      double wa, wb, ba, bb;
-      const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
-      const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
-      const Vec3 dd = y - x;
-      const double r2 = dd.squaredNorm();
-      // The kernel, and the flux the ray carries both ways: where a cluster holds a bright
-      // part (a luminaire in a ceiling), the visible fraction is that of its light.
-      const double flux = ba + bb > 0 ? ba + bb : 1.0;
-      const double wt = flux * wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2);
-      if (!(wt > 0)) continue;
-      ++out.valid;
-      const bool vis = rays_.visible(x, na, y, nb);
-      out.seen += vis;
-      out.wsum += wt;
-      out.wvis += vis ? wt : 0.0;
-    }
-    st.rays += std::uint64_t(out.valid);
-    return out;
-  };
   // The decision (refine or accept) comes from one set of rays, the visible fraction of an
   // accepted link from a second, independent one: were both one set, the links whose rays
   // happened to agree would be accepted as wholly hidden or visible and the others refined,

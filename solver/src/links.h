@@ -136,6 +136,15 @@ Vec3 kernel_gradient(const Group &g, const Group &h);
 // cannot see y.
 double kernel_residual(const Group &r, const Vec3 &y, const Vec3 &ny);
 
+// A strict bound of two groups' unoccluded kernel: A_g A_h / (π d²), d the least distance of
+// their bounding spheres (cosines at most 1); infinite where the spheres meet.
+double kernel_bound(const Group &g, const Group &h);
+
+// The oracle's relative error of a kernel link's pair of groups: `base` (the kernel's
+// remainder and any part behind a cutting plane), plus what the linear representation leaves
+// of the kernel's variation over each side that is a cluster (kernel_residual).
+double kernel_error(const Group &g, const Group &h, bool g_cluster, bool h_cluster, double base);
+
 // The moment-corrected kernel of two groups: ∫_g ∫_h (n_g·d)(−n_h·d) / (π |d|⁴) dA dA' to
 // second order in the groups' extents (the Hessian of the kernel against the sum of their
 // covariances), unoccluded, for groups in front of each other (m²). Public for its tests.

@@ -15,3 +15,7 @@ add_dependencies(solve_cli_tests lightwell)
 lightwell_test(hierarchy_tests hierarchy_test.cpp)
 target_include_directories(hierarchy_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${CMAKE_SOURCE_DIR}/solver/src)
 target_link_libraries(hierarchy_tests PRIVATE lightwell::solver TBB::tbb)
+
+lightwell_test(hierarchical_tests hierarchical_test.cpp)
+target_include_directories(hierarchical_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(hierarchical_tests PRIVATE lightwell::solver TBB::tbb)

@@ -60,6 +60,7 @@ struct EnergyBalance {
   double emitted_lm = 0;   // emitters' Σ E_i A_i plus point sources' flux (Y)
   double absorbed_lm = 0;  // Σ (1 − ρ_i) A_i H_i (Y)
   double escaped_lm = 0;   // flux leaving through openings: Σ A_j B_j (1 − Σ_k F_jk) + point flux hitting nothing
+                           // (dense: each patch clamped at 0; hierarchical: net over the leaves, see hierarchical.cpp)
   double relative_error() const {
     return emitted_lm > 0 ? std::abs(absorbed_lm + escaped_lm - emitted_lm) / emitted_lm : 0.0;
   }
