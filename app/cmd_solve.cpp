@@ -268,7 +268,7 @@ Action add_solve_command(CLI::App &app) {
   cmd->add_option("scene", o->scene, "Scene file (.json) or OBJ file")->required();
   cmd->add_option("-o,--output", o->outdir, "Output folder")->capture_default_str();
   cmd->add_option("--method", o->method,
-                  "auto (hierarchical past 2000 patches, else Gauss-Seidel), hierarchical, "
+                  "auto (hierarchical past 1000 patches, else Gauss-Seidel), hierarchical, "
                   "gauss-seidel, jacobi, progressive, direct (Eigen LU; small systems)")
       ->check(CLI::IsMember({"auto", "hierarchical", "gauss-seidel", "jacobi", "progressive", "direct"}));
   cmd->add_option("--tolerance", o->tolerance,

@@ -11,11 +11,10 @@ target_compile_definitions(bench_solve PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_D
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE lightwell::viewer TBB::tbb lightwell_warnings)
 target_compile_definitions(bench_render PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}")
-add_executable(hr_rowsum_exp hr_rowsum_exp.cpp)
-target_include_directories(hr_rowsum_exp PRIVATE ${CMAKE_SOURCE_DIR}/solver/src)
-target_link_libraries(hr_rowsum_exp PRIVATE lightwell::solver lightwell_warnings)
-add_executable(hr_mc_exp hr_mc_exp.cpp)
-target_link_libraries(hr_mc_exp PRIVATE lightwell::solver lightwell_warnings)
-add_executable(hr_compare_exp hr_compare_exp.cpp)
-target_include_directories(hr_compare_exp PRIVATE ${CMAKE_SOURCE_DIR}/solver/src)
-target_link_libraries(hr_compare_exp PRIVATE lightwell::solver lightwell_warnings)
+
+# Hierarchical against the dense methods (issue 11): `lightwell solve` child processes.
+add_executable(bench_hierarchical bench_hierarchical.cpp)
+target_link_libraries(bench_hierarchical PRIVATE nlohmann_json::nlohmann_json lightwell_warnings)
+target_compile_definitions(bench_hierarchical PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
+                                                     LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
+add_dependencies(bench_hierarchical lightwell)

@@ -56,12 +56,13 @@ struct Solved {
   std::unique_ptr<Renderer> renderer;
 };
 
-inline Solved solve_cornell(double max_edge_m) {
+inline Solved solve_cornell(double max_edge_m, SolveMethod method = SolveMethod::GaussSeidel) {
   Scene scene = load_scene(std::string(LIGHTWELL_DATA_DIR) + "/cornell-box/scene.json");
   scene.meshing.max_edge_m = max_edge_m;
   const PatchMesh mesh = mesh_scene(scene);
   const RayEngine rays(mesh);
   SolveSettings st;
+  st.method = method;
   st.tolerance = 1e-6;
   const RadiositySolution sol = solve_radiosity(scene, mesh, rays, st);
   Solved s;

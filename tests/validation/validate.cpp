@@ -1,6 +1,7 @@
 // lightwell's validation report: every analytic case of shared/reference/analytic.md (form
 // factors, the furnace, CIE 171:2006 TC 5.2, 5.3, 5.4 and 5.8) and the Cornell Box against
-// Mitsuba 3, as a table of case, quantity, reference, lightwell, error and tolerance.
+// Mitsuba 3, as a table of case, quantity, reference, lightwell, error and tolerance. The
+// solves run by Gauss-Seidel (and the furnace by every dense method), and again hierarchically.
 //
 //   lightwell_validate --markdown docs/validation.md --json docs/validation.json
 //                      [--svg docs/validation-convergence.svg]
@@ -114,24 +115,55 @@ using test::solve;
 using test::Solved;
 
 void furnace() {
-  for (SolveMethod m : {SolveMethod::GaussSeidel, SolveMethod::Jacobi, SolveMethod::Progressive, SolveMethod::Direct})
+  for (SolveMethod m : {SolveMethod::GaussSeidel, SolveMethod::Jacobi, SolveMethod::Progressive, SolveMethod::Direct,
+                        SolveMethod::Hierarchical})
     for (double rho : {0.5, 0.9, 0.95}) {
       Scene s;
       const int mat = test::material(s, "wall", Rgb::Constant(rho), Rgb::Constant(100));
       test::box(s, Vec3(0, 0, 0), Vec3(1.0, 0.8, 1.2), true, "", [&](const std::string &) { return mat; });
       s.meshing.max_edge_m = 0.3;
-      const Solved r = solve(s, settings(m, m == SolveMethod::Progressive ? 1e-4 : 1e-7));
+      // Hierarchically at τ = 0.003: the furnace's ρ / (1 − ρ) amplifies the links' row
+      // errors, and the default τ = 0.03 leaves its worst patch 1.5 % high (rows below).
+      SolveSettings st = settings(m, m == SolveMethod::Progressive ? 1e-4 : 1e-7);
+      st.hierarchical.link_tolerance = 0.003;
+      const Solved r = solve(s, st);
       const double expected = 100 / (1 - rho);
       double worst = expected;
       for (const Rgb &b : r.sol.radiosity)
         if (std::abs(b[1] - expected) > std::abs(worst - expected)) worst = b[1];
       char name[80];
-      std::snprintf(name, sizeof name, "furnace rho=%.2f, %s", rho, method_name(m));
+      std::snprintf(name, sizeof name, "furnace rho=%.2f, %s%s", rho, method_name(m),
+                    m == SolveMethod::Hierarchical ? ", tau=0.003" : "");
       add("furnace", name, "B, worst patch", "lm/m²", expected, worst, 0.005);
     }
+  // Hierarchically at the default τ = 0.03 and 0.1 m, where clusters carry most of the light:
+  // each leaf's B errs by ρ times its links' row-sum error (about ±1 %), the area mean by
+  // ρ / (1 − ρ) times their mean.
+  for (double rho : {0.5, 0.9, 0.95}) {
+    Scene s;
+    const int mat = test::material(s, "wall", Rgb::Constant(rho), Rgb::Constant(100));
+    test::box(s, Vec3(0, 0, 0), Vec3(1.0, 0.8, 1.2), true, "", [&](const std::string &) { return mat; });
+    s.meshing.max_edge_m = 0.1;
+    const Solved r = solve(s, settings(SolveMethod::Hierarchical, 1e-7));
+    const PatchMesh &leaves = r.sol.patches(r.mesh);
+    const double expected = 100 / (1 - rho);
+    double worst = expected, mean = 0, area = 0;
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+      const double b = r.sol.radiosity[i][1];
+      if (std::abs(b - expected) > std::abs(worst - expected)) worst = b;
+      mean += leaves[i].area_m2 * b;
+      area += leaves[i].area_m2;
+    }
+    char name[80];
+    std::snprintf(name, sizeof name, "furnace rho=%.2f, hierarchical, 0.1 m, tau=0.03", rho);
+    add("furnace", name, "B, area mean", "lm/m²", expected, mean / area, 0.005);
+    add("furnace", name, "B, worst leaf", "lm/m²", expected, worst, 0.02);
+    add("furnace", name, "energy balance error", "%", 0, 100 * r.sol.energy.relative_error(), 0.1, false);
+  }
 }
 
-void cie171() {
+void cie171(SolveMethod method) {
+  const std::string suffix = method == SolveMethod::GaussSeidel ? "" : std::string(", ") + method_name(method);
   {  // TC 5.2
     Scene s;
     const int black = test::material(s, "black", Rgb::Zero());
@@ -143,7 +175,7 @@ void cie171() {
     l.axis = -Vec3::UnitY();
     s.lights.push_back(l);
     s.meshing.max_edge_m = 0.5;
-    const Solved r = solve(s, settings(SolveMethod::GaussSeidel, 1e-6));
+    const Solved r = solve(s, settings(method, 1e-6));
     Grid g;
     const double off[4][2] = {{0, 0}, {0.5, 0}, {0.5, 0.5}, {1.5, 1.5}}, ref[4] = {111.11, 105.19, 99.73, 49.38};
     for (auto &o : off) g.points.push_back({Vec3(o[0], 0, o[1]), Vec3::UnitY()});
@@ -152,13 +184,13 @@ void cie171() {
     for (int k = 0; k < 4; ++k) {
       char name[80];
       std::snprintf(name, sizeof name, "TC 5.2 point source, offset (%g, %g)", off[k][0], off[k][1]);
-      add("CIE 171", name, "E", "lx", ref[k], res.points[k].total_lx(), 0.01);
+      add("CIE 171", name + suffix, "E", "lx", ref[k], res.points[k].total_lx(), 0.01);
     }
   }
   {  // TC 5.3
     Scene s = test::tc53_room();
     s.meshing.max_edge_m = 0.5;
-    const Solved r = solve(s, settings(SolveMethod::GaussSeidel, 1e-6));
+    const Solved r = solve(s, settings(method, 1e-6));
     Grid g;
     const double z[4] = {0.25, 0.75, 1.25, 1.75}, ref[4] = {61.42, 79.26, 95.67, 105.78};
     for (double zz : z) g.points.push_back({Vec3(2, 0, zz), Vec3::UnitY()});
@@ -167,7 +199,7 @@ void cie171() {
     for (int k = 0; k < 4; ++k) {
       char name[80];
       std::snprintf(name, sizeof name, "TC 5.3 area source, floor at %.2f m", z[k]);
-      add("CIE 171", name, "E", "lx", ref[k], res.points[k].total_lx(), 0.01);
+      add("CIE 171", name + suffix, "E", "lx", ref[k], res.points[k].total_lx(), 0.01);
     }
   }
   {  // TC 5.4
@@ -179,10 +211,11 @@ void cie171() {
     l.intensity_cd = 10000 / (4 * M_PI);
     s.lights.push_back(l);
     s.meshing.max_edge_m = 0.5;
-    const Solved r = solve(s, settings(SolveMethod::GaussSeidel, 1e-6));
+    const Solved r = solve(s, settings(method, 1e-6));
+    const PatchMesh &leaves = r.sol.patches(r.mesh);
     double received = 0;
-    for (std::size_t i = 0; i < r.mesh.size(); ++i) received += r.mesh[i].area_m2 * luminance_y(r.sol.irradiance_lx[i]);
-    add("CIE 171", "TC 5.4 flux conservation, black room", "flux received", "lm", 10000, received, 0.005);
+    for (std::size_t i = 0; i < leaves.size(); ++i) received += leaves[i].area_m2 * luminance_y(r.sol.irradiance_lx[i]);
+    add("CIE 171", "TC 5.4 flux conservation, black room" + suffix, "flux received", "lm", 10000, received, 0.005);
   }
   for (double rho : {0.5, 0.8, 0.9, 0.95}) {  // TC 5.8
     Scene s;
@@ -192,15 +225,17 @@ void cie171() {
     l.position_m = Vec3(2, 2, 2);
     l.intensity_cd = 10000 / (4 * M_PI);
     s.lights.push_back(l);
-    s.meshing.max_edge_m = 0.6;
-    const Solved r = solve(s, settings(SolveMethod::GaussSeidel, 1e-9));
+    // Hierarchically at 0.25 m (7,680 patches), where clusters carry most of the light.
+    s.meshing.max_edge_m = method == SolveMethod::Hierarchical ? 0.25 : 0.6;
+    const Solved r = solve(s, settings(method, 1e-9));
+    const PatchMesh &leaves = r.sol.patches(r.mesh);
     double indirect = 0, area = 0;
-    for (std::size_t i = 0; i < r.mesh.size(); ++i) {
-      indirect += r.mesh[i].area_m2 * luminance_y(r.sol.irradiance_lx[i] - r.sol.direct_points_lx[i]);
-      area += r.mesh[i].area_m2;
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+      indirect += leaves[i].area_m2 * luminance_y(r.sol.irradiance_lx[i] - r.sol.direct_points_lx[i]);
+      area += leaves[i].area_m2;
     }
     char name[80];
-    std::snprintf(name, sizeof name, "TC 5.8 inter-reflections, rho=%.2f", rho);
+    std::snprintf(name, sizeof name, "TC 5.8 inter-reflections, rho=%.2f%s", rho, suffix.c_str());
     add("CIE 171", name, "mean indirect E", "lx", rho * 10000 / (96 * (1 - rho)), indirect / area, 0.01);
   }
 }
@@ -217,7 +252,7 @@ std::vector<ConvergencePoint> convergence;
 void cornell() {
   const auto &ref = lwtest::reference();
   for (double h : {0.08, 0.05, 0.035}) {
-    const lwtest::Solved s = lwtest::solve_cornell(h);
+    const lwtest::Solved s = lwtest::solve_cornell(h, SolveMethod::GaussSeidel);
     const auto img = lwtest::render(*s.renderer, ref.mask.width, 4, DiffuseMode::Interpolated);
     const auto means = lwtest::surface_means(img);
     ConvergencePoint cp{h, s.patches, 0, 0};
@@ -235,6 +270,13 @@ void cornell() {
     cp.mean_abs /= std::max(n, 1);
     convergence.push_back(cp);
     if (h == 0.035) {
+      const lwtest::Solved hr = lwtest::solve_cornell(h, SolveMethod::Hierarchical);
+      const auto hr_means = lwtest::surface_means(lwtest::render(*hr.renderer, ref.mask.width, 4, DiffuseMode::Interpolated));
+      for (std::size_t k = 0; k < ref.names.size(); ++k)
+        if (ref.pixels[k] >= 100)
+          add("Cornell Box", ref.names[k] + " (" + std::to_string(hr.patches) + " patches), hierarchical",
+              "mean luminance", "cd/m²", luminance_y(ref.mean[k]), luminance_y(hr_means[k]),
+              lwtest::is_block_face(ref.names[k]) ? 0.05 : 0.03);
       const Image i64 = lwtest::render(*s.renderer, 64, 16, DiffuseMode::Interpolated);
       const Image g64 = lwtest::render(*s.renderer, 64, 16, DiffuseMode::FinalGather);
       add("Cornell Box", "64 x 64 image, interpolated", "relative RMS difference", "", 0, lwtest::relative_rms(i64, ref.radiance64),
@@ -294,6 +336,11 @@ std::string markdown() {
        "`shared/reference/analytic.md`, and the Cornell Box against Mitsuba 3's path tracer\n"
        "(tests/reference/, made by `tests/reference/make_cornell_reference.py`). The error is\n"
        "relative (lightwell / reference − 1) unless the reference is 0, where it is absolute.\n\n"
+       "Each solve runs by Gauss-Seidel (the furnace by every dense method) and again by the\n"
+       "hierarchical method (rows marked `hierarchical`, [hierarchical.md](hierarchical.md)), at\n"
+       "its default link tolerance τ = 0.03 unless the row names another. The furnace amplifies\n"
+       "the links' row-sum errors by ρ / (1 − ρ): its per-patch rows hold ±0.5 % at τ = 0.003,\n"
+       "and at the default τ its worst leaf is 1.5 % high at ρ = 0.95 (its own rows).\n\n"
        "| group | case | quantity | reference | lightwell | error | tolerance | |\n"
        "|---|---|---|---|---|---|---|---|\n";
   char buf[512];
@@ -351,7 +398,8 @@ int main(int argc, char **argv) {
   try {
     form_factors();
     furnace();
-    cie171();
+    cie171(SolveMethod::GaussSeidel);
+    cie171(SolveMethod::Hierarchical);
     cornell();
   } catch (const std::exception &e) {
     std::fprintf(stderr, "lightwell_validate: %s\n", e.what());

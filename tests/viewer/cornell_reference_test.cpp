@@ -21,9 +21,10 @@ TEST(CornellReference, ReferenceLightMatchesTheSceneEmitter) {
   const Reference &ref = reference();
   const Scene scene = load_scene(std::string(LIGHTWELL_DATA_DIR) + "/cornell-box/scene.json");
   const Rgb emitted = scene.materials[scene.find_material("light")].emission_lm_m2 / M_PI;
-  for (std::size_t s = 0; s < ref.names.size(); ++s)
-    if (ref.names[s] == "light")
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(ref.mean[s][c] / emitted[c], 1.0, 0.01) << c;
+  for (std::size_t s = 0; s < ref.names.size(); ++s) {
+    if (ref.names[s] != "light") continue;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(ref.mean[s][c] / emitted[c], 1.0, 0.01) << c;
+  }
 }
 
 TEST(CornellReference, ReferenceNoiseIsWellUnderOnePercent) {
@@ -49,7 +50,7 @@ TEST(CornellReference, PerSurfaceRadianceAndConvergence) {
   const double sizes[] = {0.08, 0.05, 0.035};
   std::vector<SurfaceErrors> errs;
   for (double h : sizes) {
-    const Solved s = solve_cornell(h);
+    const Solved s = solve_cornell(h, SolveMethod::GaussSeidel);
     errs.push_back(compare_surfaces(render(*s.renderer, reference().mask.width, 4, DiffuseMode::Interpolated),
                                     true, s.patches));
     std::printf("  max edge %.3f m: worst large surface %.2f%%, worst block face %.2f%%, mean %.2f%%\n", h,
@@ -60,6 +61,17 @@ TEST(CornellReference, PerSurfaceRadianceAndConvergence) {
   EXPECT_LT(errs.back().blocks, 0.05);
   // Convergence: the mean error does not grow as the patches shrink.
   for (std::size_t k = 1; k < errs.size(); ++k) EXPECT_LE(errs[k].mean_abs, errs[k - 1].mean_abs + 1e-3) << k;
+}
+
+// The hierarchical solve of the finest mesh, to the same tolerances as the dense one.
+TEST(CornellReference, HierarchicalPerSurfaceRadiance) {
+  const Solved s = solve_cornell(0.035, SolveMethod::Hierarchical);
+  const SurfaceErrors e = compare_surfaces(render(*s.renderer, reference().mask.width, 4, DiffuseMode::Interpolated),
+                                           true, s.patches);
+  std::printf("  hierarchical: worst large surface %.2f%%, worst block face %.2f%%, mean %.2f%%\n", 100 * e.large,
+              100 * e.blocks, 100 * e.mean_abs);
+  EXPECT_LT(e.large, 0.03);
+  EXPECT_LT(e.blocks, 0.05);
 }
 
 TEST(CornellReference, ImageAndColourBleeding) {

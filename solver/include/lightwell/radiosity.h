@@ -35,7 +35,7 @@ struct HierarchicalSettings {
 
 // Past this many patches, `auto` solves hierarchically: there it is faster than the dense
 // solve at equal accuracy (docs/hierarchical.md, "Choosing the method").
-constexpr std::size_t kAutoHierarchicalPatches = 2000;
+constexpr std::size_t kAutoHierarchicalPatches = 1000;
 
 struct SolveSettings {
   SolveMethod method = SolveMethod::Auto;
