@@ -12,6 +12,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numeric>
+#include <random>
 
 namespace lw::hr {
 
@@ -685,7 +687,16 @@ RefineOutput Refiner::refine(const std::vector<std::pair<NodeRef, NodeRef>> &pai
                              const std::function<void()> &progress) const {
   tbb::enumerable_thread_specific<Scratch> scratch;
   std::vector<RefineOutput> parts(pairs.size());
-  tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t i) {
+  // The pairs in a fixed shuffled order: their costs differ a thousandfold (a room's near
+  // field, a hidden pair) and lie in runs of the tree order, so that counting pairs in tree
+  // order gives an ETA that grows. Shuffled, the share done is the share of the work done.
+  // Each pair's links land in its own slot: the order changes nothing else.
+  std::vector<std::uint32_t> order(pairs.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::mt19937 shuffle(0x6c69676874ull);
+  for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[shuffle() % k]);
+  tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t k) {
+    const std::size_t i = order[k];
     Work w;
     w.quad = scratch.local().quad.get();
     w.pending.push_back(pairs[i]);
