@@ -21,22 +21,6 @@ namespace {
 // is 3 mm out of plane over 0.55 m (0.3°), stays one region.
 constexpr double kRegionCosTolerance = 0.99985;  // cos 1°
 
-struct PosKey {
-  double x, y, z;
-  bool operator==(const PosKey &o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct PosHash {
-  std::size_t operator()(const PosKey &k) const {
-    std::uint64_t h = 1469598103934665603ull, b;
-    for (double d : {k.x, k.y, k.z}) {
-      d = d == 0 ? 0 : d;  // -0 == +0
-      std::memcpy(&b, &d, 8);
-      h = (h ^ b) * 1099511628211ull;
-    }
-    return std::size_t(h);
-  }
-};
-
 Vec3 tri_normal(const InputTriangle &t) { return (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]); }
 
 // Disconnected pieces of one surface closer than this to a common plane are one region.
@@ -48,12 +32,12 @@ constexpr std::size_t kMaxPiecesToMerge = 64;
 // ids of its three corners; `*count` is the number of distinct positions.
 std::vector<std::array<int, 3>> weld_corners(const std::vector<InputTriangle> &tris, const std::vector<int> &members,
                                              std::size_t *count) {
-  std::unordered_map<PosKey, int, PosHash> weld;
+  std::unordered_map<Vec3, int, PositionHash> weld;
   std::vector<std::array<int, 3>> vid(members.size());
   for (std::size_t i = 0; i < members.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const Vec3 &p = tris[members[i]].p[k];
-      vid[i][k] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(weld.size())).first->second;
+      vid[i][k] = weld.emplace(p, int(weld.size())).first->second;
     }
   *count = weld.size();
   return vid;
@@ -177,12 +161,12 @@ RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std
   for (int i : members)
     for (int k = 0; k < 3; ++k) longest = std::max(longest, (tris[i].p[(k + 1) % 3] - tris[i].p[k]).norm());
   if (longest <= max_edge_m) {  // already fine enough: the input triangles are the patches
-    std::unordered_map<PosKey, int, PosHash> weld;
+    std::unordered_map<Vec3, int, PositionHash> weld;
     for (int i : members) {
       std::array<int, 3> f;
       for (int k = 0; k < 3; ++k) {
         const Vec3 &p = tris[i].p[k];
-        auto [it, fresh] = weld.emplace(PosKey{p.x(), p.y(), p.z()}, int(out.vertices.size()));
+        auto [it, fresh] = weld.emplace(p, int(out.vertices.size()));
         if (fresh) out.vertices.push_back(p);
         f[k] = it->second;
       }
@@ -232,6 +216,16 @@ RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std
 }
 
 }  // namespace
+
+std::size_t PositionHash::operator()(const Vec3 &p) const {
+  std::uint64_t h = 1469598103934665603ull, b;  // FNV-1a over the coordinates' bits
+  for (double d : {p.x(), p.y(), p.z()}) {
+    d = d == 0 ? 0 : d;  // -0 == +0
+    std::memcpy(&b, &d, 8);
+    h = (h ^ b) * 1099511628211ull;
+  }
+  return std::size_t(h);
+}
 
 // Assembles PatchMesh objects from per-region vertex and face lists.
 class PatchMeshBuilder {
@@ -302,7 +296,7 @@ public:
 
 PatchMesh PatchMesh::from_triangles(const std::vector<InputTriangle> &tris, const std::vector<int> &regions) {
   std::map<int, RegionPatches> by_region;
-  std::map<int, std::unordered_map<PosKey, int, PosHash>> weld;
+  std::map<int, std::unordered_map<Vec3, int, PositionHash>> weld;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const int r = regions.empty() ? int(i) : regions[i];
     RegionPatches &rp = by_region[r];
@@ -312,7 +306,7 @@ PatchMesh PatchMesh::from_triangles(const std::vector<InputTriangle> &tris, cons
     std::array<int, 3> f;
     for (int k = 0; k < 3; ++k) {
       const Vec3 &p = tris[i].p[k];
-      auto [it, fresh] = w.emplace(PosKey{p.x(), p.y(), p.z()}, int(rp.vertices.size()));
+      auto [it, fresh] = w.emplace(p, int(rp.vertices.size()));
       if (fresh) rp.vertices.push_back(p);
       f[k] = it->second;
     }

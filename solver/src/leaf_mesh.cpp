@@ -10,7 +10,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_set>
@@ -19,29 +18,14 @@ namespace lw::hr {
 
 namespace {
 
-struct Key {
-  double x, y, z;
-  bool operator==(const Key &o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct KeyHash {
-  std::size_t operator()(const Key &k) const {
-    std::uint64_t h = 1469598103934665603ull, b;
-    for (double d : {k.x, k.y, k.z}) {
-      d = d == 0 ? 0 : d;  // -0 == +0
-      std::memcpy(&b, &d, 8);
-      h = (h ^ b) * 1099511628211ull;
-    }
-    return std::size_t(h);
-  }
-};
-Key key(const Vec3 &p) { return {p.x(), p.y(), p.z()}; }
+using CornerSet = std::unordered_set<Vec3, PositionHash>;
 
 // The corners of the region's leaves strictly inside edge (a, b), in order from a.
-void edge_points(const std::unordered_set<Key, KeyHash> &corners, const Vec3 &a, const Vec3 &b, int depth,
+void edge_points(const CornerSet &corners, const Vec3 &a, const Vec3 &b, int depth,
                  std::vector<Vec3> &out) {
   if (depth > 2 * kMaxDepth) return;
   const Vec3 m = 0.5 * (a + b);
-  if (!corners.count(key(m))) return;
+  if (!corners.count(m)) return;
   edge_points(corners, a, m, depth + 1, out);
   out.push_back(m);
   edge_points(corners, m, b, depth + 1, out);
@@ -58,11 +42,11 @@ PatchMesh conforming_leaf_mesh(const Hierarchy &h, const std::vector<std::uint32
   std::vector<char> split_region(std::size_t(mesh.region_count()), 0);
   for (std::uint32_t id : leaves)
     if (h.node(id).depth > 0) split_region[std::size_t(mesh[h.node(id).patch].region)] = 1;
-  std::vector<std::unordered_set<Key, KeyHash>> corners(split_region.size());
+  std::vector<CornerSet> corners(split_region.size());
   for (std::size_t i = 0; i < leaves.size(); ++i) {
     const int region = mesh[h.node(leaves[i]).patch].region;
     if (split_region[std::size_t(region)])
-      for (const Vec3 &v : tri[i]) corners[std::size_t(region)].insert(key(v));
+      for (const Vec3 &v : tri[i]) corners[std::size_t(region)].insert(v);
   }
   // Each leaf's polygon with its T-vertices, then its triangles: the leaf itself, or a fan
   // about its centroid through them.

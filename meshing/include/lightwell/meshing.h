@@ -11,6 +11,7 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -105,5 +106,11 @@ void write_points_vtp(const std::string &path, const std::vector<Vec3> &points_m
 
 // Writes `text` to `path` atomically: a temporary file beside it, then a rename.
 void write_file_atomic(const std::string &path, const std::string &text);
+
+// Hash of a point's exact position (−0 and +0 alike), for welding points by position:
+// std::unordered_map<Vec3, int, PositionHash>.
+struct PositionHash {
+  std::size_t operator()(const Vec3 &p) const;
+};
 
 }  // namespace lw
