@@ -403,6 +403,35 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
     if (va.cluster && vb.cluster) return va.radius >= vb.radius ? va : vb;
     return va.cluster ? va : vb;
   };
+  // Stratified pairs of points, one on each node: a set of n pairs has its own offset into
+  // the clusters' radix descent and its own shifts, drawn from `g`; pair t of the set is
+  // given by its points, normals, area weights (1 / probability) and radiosities.
+  struct PairSet {
+    std::uint64_t off;
+    double sa, sb, ta, tb;
+    int n;
+  };
+  auto pair_set = [](detail::Rng &g, int n) {
+    PairSet set;
+    set.off = g.next() >> 40;
+    set.sa = g.uniform(), set.sb = g.uniform(), set.ta = g.uniform(), set.tb = g.uniform();
+    set.n = n;
+    return set;
+  };
+  struct PairPoints {
+    Vec3 x, y, nx, ny;
+    double wx, wy, bx, by;
+  };
+  auto pair_points = [&](const PairSet &set, int t) {
+    const std::uint64_t ti = std::uint64_t(t) + set.off;
+    double u2 = (t + 0.5) / set.n + set.sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + set.ta;
+    double v2 = detail::radical_inverse2(std::uint32_t(set.n - 1 - t)) + set.sb, v3 = (t + 0.5) / set.n + set.tb;
+    u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
+    PairPoints p;
+    p.x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &p.nx, &p.wx, &p.bx);
+    p.y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &p.ny, &p.wy, &p.by);
+    return p;
+  };
   // Rays between the two nodes: each weighted by the kernel of its ends and the flux it
   // carries both ways (see the visibility section below).
   detail::Rng rng(detail::hash3(ra, rb, s_.form_factors.seed ^ kKernelSalt));
@@ -413,27 +442,19 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
   // One stratified set of nr rays of its own random shifts (stopping at the first visible one
   // if asked: a decision that only needs to know whether any is).
   auto cast = [&](int nr, bool until_visible = false) {
-    const std::uint64_t off = rng.next() >> 40;
-    const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
+    const PairSet set = pair_set(rng, 2 * nr);
     Rays out;
     for (int t = 0; t < 2 * nr && out.valid < nr; ++t) {
-      const std::uint64_t ti = std::uint64_t(t) + off;
-      double u2 = (t + 0.5) / (2 * nr) + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
-      double v2 = detail::radical_inverse2(std::uint32_t(2 * nr - 1 - t)) + sb, v3 = (t + 0.5) / (2 * nr) + tb;
-      u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
-      Vec3 na, nb;
-      double wa, wb, ba, bb;
-      const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
-      const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
-      const Vec3 dd = y - x;
+      const PairPoints p = pair_points(set, t);
+      const Vec3 dd = p.y - p.x;
       const double r2 = dd.squaredNorm();
       // The kernel, and the flux the ray carries both ways: where a cluster holds a bright
       // part (a luminaire in a ceiling), the visible fraction is that of its light.
-      const double flux = ba + bb > 0 ? ba + bb : 1.0;
-      const double wt = flux * wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2);
+      const double flux = p.bx + p.by > 0 ? p.bx + p.by : 1.0;
+      const double wt = flux * p.wx * p.wy * std::max(0.0, p.nx.dot(dd)) * std::max(0.0, -p.ny.dot(dd)) / (r2 * r2);
       if (!(wt > 0)) continue;
       ++out.valid;
-      const bool vis = rays_.visible(x, na, y, nb);
+      const bool vis = rays_.visible(p.x, p.nx, p.y, p.ny);
       out.seen += vis;
       out.wsum += wt;
       out.wvis += vis ? wt : 0.0;
@@ -472,24 +493,16 @@ void Refiner::evaluate(NodeRef ra, NodeRef rb, Work &w) const {
       int valid = 0, seen = 0;
     };
     auto draw = [&](int m) {
-      const std::uint64_t off = rng.next() >> 40;
-      const double sa = rng.uniform(), sb = rng.uniform(), ta = rng.uniform(), tb = rng.uniform();
+      const PairSet set = pair_set(rng, m);
       Sum out;
       for (int t = 0; t < m; ++t) {
-        const std::uint64_t ti = std::uint64_t(t) + off;
-        double u2 = (t + 0.5) / m + sa, u3 = detail::radical_inverse2(std::uint32_t(t)) + ta;
-        double v2 = detail::radical_inverse2(std::uint32_t(m - 1 - t)) + sb, v3 = (t + 0.5) / m + tb;
-        u2 -= std::floor(u2), u3 -= std::floor(u3), v2 -= std::floor(v2), v3 -= std::floor(v3);
-        Vec3 na, nb;
-        double wa, wb, ba, bb;
-        const Vec3 x = point_on(h_, group_b_, va, vb.cluster ? bits(ti, 0) : ti, u2, u3, &na, &wa, &ba);
-        const Vec3 y = point_on(h_, group_b_, vb, va.cluster ? bits(ti, 1) : ti, v2, v3, &nb, &wb, &bb);
-        const Vec3 dd = y - x;
+        const PairPoints p = pair_points(set, t);
+        const Vec3 dd = p.y - p.x;
         const double r2 = dd.squaredNorm();
-        const double k = wa * wb * std::max(0.0, na.dot(dd)) * std::max(0.0, -nb.dot(dd)) / (r2 * r2) * ff::kInvPi;
+        const double k = p.wx * p.wy * std::max(0.0, p.nx.dot(dd)) * std::max(0.0, -p.ny.dot(dd)) / (r2 * r2) * ff::kInvPi;
         if (!(k > 0)) continue;
         ++out.valid;
-        const bool vis = convex_ || rays_.visible(x, na, y, nb);
+        const bool vis = convex_ || rays_.visible(p.x, p.nx, p.y, p.ny);
         out.seen += vis;
         out.k += k;
         if (vis) out.kv += k, out.kv2 += k * k;
