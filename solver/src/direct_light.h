@@ -4,8 +4,10 @@
 #pragma once
 
 #include "lightwell/form_factors.h"
+#include "lightwell/radiosity.h"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace lw::direct {
@@ -25,5 +27,12 @@ Rgb point_lights_at(const Scene &scene, const RayEngine &rays, const Vec3 &p, co
 // The salt of grid point k's rays, for the grid named `name` (dense and hierarchical grids
 // alike, so that a point's rays to a patch are the same either way).
 std::uint64_t grid_point_salt(const std::string &name, std::size_t k);
+
+// A grid's illuminance, the dense way or the hierarchical one: at each point (in parallel,
+// with a progress line) its point lights' light, then what `gather(position, normal, salt,
+// direct, indirect)` adds from the surfaces (lx per channel).
+using GridGather = std::function<void(const Vec3 &, const Vec3 &, std::uint64_t, Rgb &, Rgb &)>;
+GridResult illuminance_over_grid(const Scene &scene, const Grid &grid, const RayEngine &rays,
+                                 const GridGather &gather);
 
 }  // namespace lw::direct

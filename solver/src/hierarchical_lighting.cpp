@@ -287,33 +287,18 @@ void gather_at(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x
 
 GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const HierarchicalSolve &hs,
                                const RayEngine &rays) {
-  GridResult out;
-  out.name = grid.name;
-  out.points.resize(grid.points.size());
-  Progress progress("grid " + grid.name, grid.points.size());
-  tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
-    const GridPoint &gp = grid.points[k];
-    const Vec3 &x = gp.position_m, &nx = gp.normal;
-    PointIlluminance &pi = out.points[k];
-    pi.position_m = x;
-    pi.normal = nx;
-    Rgb direct = direct::point_lights_at(scene, rays, x, nx), indirect(0, 0, 0);
-    const std::uint64_t salt = direct::grid_point_salt(grid.name, k);
-    // A coarse look first (ε from the scene's mean), then the gather itself with ε relative
-    // to what the point receives: a dark corner is read as closely as a bright desk.
-    const double coarse = kCoarseLook * hs.link_tolerance * hs.mean_irradiance_lx;
-    Rgb d1 = direct, i1(0, 0, 0);
-    gather_at(hs, rays, x, nx, salt, coarse, d1, i1);
-    const double e1 = luminance_y(d1 + i1);
-    gather_at(hs, rays, x, nx, salt, kGridShare * hs.link_tolerance * std::max(e1, kDimFloor * hs.mean_irradiance_lx),
-              direct, indirect);
-    pi.direct_rgb = direct;
-    pi.indirect_rgb = indirect;
-    pi.direct_lx = luminance_y(direct);
-    pi.indirect_lx = luminance_y(indirect);
-    progress.add();
-  });
-  return out;
+  return direct::illuminance_over_grid(
+      scene, grid, rays, [&](const Vec3 &x, const Vec3 &nx, std::uint64_t salt, Rgb &direct, Rgb &indirect) {
+        // A coarse look first (ε from the scene's mean), then the gather itself with ε
+        // relative to what the point receives: a dark corner is read as closely as a bright
+        // desk.
+        const double coarse = kCoarseLook * hs.link_tolerance * hs.mean_irradiance_lx;
+        Rgb d1 = direct, i1(0, 0, 0);
+        gather_at(hs, rays, x, nx, salt, coarse, d1, i1);
+        const double e1 = luminance_y(d1 + i1);
+        gather_at(hs, rays, x, nx, salt, kGridShare * hs.link_tolerance * std::max(e1, kDimFloor * hs.mean_irradiance_lx),
+                  direct, indirect);
+      });
 }
 
 }  // namespace lw::hr

@@ -80,6 +80,28 @@ std::uint64_t direct::grid_point_salt(const std::string &name, std::size_t k) {
   return detail::hash3(kGridSalt, hash_string(name), k);
 }
 
+GridResult direct::illuminance_over_grid(const Scene &scene, const Grid &grid, const RayEngine &rays,
+                                         const GridGather &gather) {
+  GridResult out;
+  out.name = grid.name;
+  out.points.resize(grid.points.size());
+  Progress progress("grid " + grid.name, grid.points.size());
+  tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
+    const GridPoint &gp = grid.points[k];
+    PointIlluminance &pi = out.points[k];
+    pi.position_m = gp.position_m;
+    pi.normal = gp.normal;
+    Rgb direct = point_lights_at(scene, rays, gp.position_m, gp.normal), indirect(0, 0, 0);
+    gather(gp.position_m, gp.normal, grid_point_salt(grid.name, k), direct, indirect);
+    pi.direct_rgb = direct;
+    pi.indirect_rgb = indirect;
+    pi.direct_lx = luminance_y(direct);
+    pi.indirect_lx = luminance_y(indirect);
+    progress.add();
+  });
+  return out;
+}
+
 Rgb direct::point_lights_at(const Scene &scene, const RayEngine &rays, const Vec3 &p, const Vec3 &n) {
   Rgb direct(0, 0, 0);
   for (const PointLight &l : scene.lights) {
@@ -180,33 +202,18 @@ namespace {
 // The dense path: every patch's contribution to every point.
 GridResult dense_grid(const Scene &scene, const Grid &grid, const PatchMesh &mesh, const RayEngine &rays,
                       const FormFactors &ff, const RadiositySolution &sol) {
-  GridResult out;
-  out.name = grid.name;
-  out.points.resize(grid.points.size());
   const std::size_t n = mesh.size();
-  Progress progress("grid " + grid.name, grid.points.size());
-  tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
-    const GridPoint &gp = grid.points[k];
-    PointIlluminance &pi = out.points[k];
-    pi.position_m = gp.position_m;
-    pi.normal = gp.normal;
-    Rgb direct = direct::point_lights_at(scene, rays, gp.position_m, gp.normal), indirect(0, 0, 0);
-    const std::uint64_t salt = direct::grid_point_salt(grid.name, k);
-    for (std::size_t j = 0; j < n; ++j) {
-      const Rgb &B = sol.radiosity[j], &E = sol.emission[j];
-      if (B.maxCoeff() <= 0) continue;
-      const double f = ff.point_to_patch(gp.position_m, gp.normal, int(j), salt);
-      if (f <= 0) continue;
-      direct += f * E;
-      indirect += f * (B - E).max(0.0);
-    }
-    pi.direct_rgb = direct;
-    pi.indirect_rgb = indirect;
-    pi.direct_lx = luminance_y(direct);
-    pi.indirect_lx = luminance_y(indirect);
-    progress.add();
-  });
-  return out;
+  return direct::illuminance_over_grid(
+      scene, grid, rays, [&](const Vec3 &x, const Vec3 &nx, std::uint64_t salt, Rgb &direct, Rgb &indirect) {
+        for (std::size_t j = 0; j < n; ++j) {
+          const Rgb &B = sol.radiosity[j], &E = sol.emission[j];
+          if (B.maxCoeff() <= 0) continue;
+          const double f = ff.point_to_patch(x, nx, int(j), salt);
+          if (f <= 0) continue;
+          direct += f * E;
+          indirect += f * (B - E).max(0.0);
+        }
+      });
 }
 
 }  // namespace
