@@ -254,21 +254,33 @@ std::uint32_t Hierarchy::new_cluster(const std::vector<std::uint32_t> &kids) {
   return id;
 }
 
-// A region's patches: object-median splits along the longest axis of their centroids.
-std::uint32_t Hierarchy::build_region(std::vector<std::uint32_t> &p, std::size_t lo, std::size_t hi) {
-  if (hi - lo == 1) return p[lo];
+// The box of nodes ids[lo, hi)'s centroids, and the axis along which it is longest.
+int Hierarchy::centroid_axis(const std::vector<std::uint32_t> &ids, std::size_t lo, std::size_t hi, Box *box) const {
   Box cb;
-  for (std::size_t k = lo; k < hi; ++k) cb.extend(nodes_[p[k]].centre_m);
+  for (std::size_t k = lo; k < hi; ++k) cb.extend(nodes_[ids[k]].centre_m);
   int axis = 0;
   const Vec3 ext = cb.hi - cb.lo;
   if (ext.y() > ext[axis]) axis = 1;
   if (ext.z() > ext[axis]) axis = 2;
+  if (box) *box = cb;
+  return axis;
+}
+
+// Ids[lo, hi) split at their median centroid along `axis` (ties by id); the middle index.
+std::size_t Hierarchy::median_split(std::vector<std::uint32_t> &ids, std::size_t lo, std::size_t hi, int axis) const {
   const std::size_t mid = (lo + hi) / 2;
-  std::nth_element(p.begin() + std::ptrdiff_t(lo), p.begin() + std::ptrdiff_t(mid), p.begin() + std::ptrdiff_t(hi),
+  std::nth_element(ids.begin() + std::ptrdiff_t(lo), ids.begin() + std::ptrdiff_t(mid), ids.begin() + std::ptrdiff_t(hi),
                    [&](std::uint32_t a, std::uint32_t b) {
-                     const double ca = nodes_[a].centre_m[axis], cb2 = nodes_[b].centre_m[axis];
-                     return ca != cb2 ? ca < cb2 : a < b;
+                     const double ca = nodes_[a].centre_m[axis], cb = nodes_[b].centre_m[axis];
+                     return ca != cb ? ca < cb : a < b;
                    });
+  return mid;
+}
+
+// A region's patches: object-median splits along the longest axis of their centroids.
+std::uint32_t Hierarchy::build_region(std::vector<std::uint32_t> &p, std::size_t lo, std::size_t hi) {
+  if (hi - lo == 1) return p[lo];
+  const std::size_t mid = median_split(p, lo, hi, centroid_axis(p, lo, hi, nullptr));
   const std::uint32_t l = build_region(p, lo, mid), r = build_region(p, mid, hi);
   return new_cluster({l, r});
 }
@@ -278,11 +290,8 @@ std::uint32_t Hierarchy::build_region(std::vector<std::uint32_t> &p, std::size_t
 std::uint32_t Hierarchy::build_top(std::vector<std::uint32_t> &c, std::size_t lo, std::size_t hi) {
   if (hi - lo == 1) return c[lo];
   Box cb;
-  for (std::size_t k = lo; k < hi; ++k) cb.extend(nodes_[c[k]].centre_m);
-  int axis = 0;
+  const int axis = centroid_axis(c, lo, hi, &cb);
   const Vec3 ext = cb.hi - cb.lo;
-  if (ext.y() > ext[axis]) axis = 1;
-  if (ext.z() > ext[axis]) axis = 2;
   std::size_t mid = (lo + hi) / 2;
   if (ext[axis] > 0 && hi - lo > 2) {
     Box bins[kSahBins];
@@ -316,14 +325,7 @@ std::uint32_t Hierarchy::build_top(std::vector<std::uint32_t> &c, std::size_t lo
       std::sort(c.begin() + std::ptrdiff_t(mid), c.begin() + std::ptrdiff_t(hi));
     }
   }
-  if (mid == lo || mid == hi || ext[axis] == 0 || hi - lo <= 2) {
-    mid = (lo + hi) / 2;
-    std::nth_element(c.begin() + std::ptrdiff_t(lo), c.begin() + std::ptrdiff_t(mid), c.begin() + std::ptrdiff_t(hi),
-                     [&](std::uint32_t a, std::uint32_t b) {
-                       const double ca = nodes_[a].centre_m[axis], cb2 = nodes_[b].centre_m[axis];
-                       return ca != cb2 ? ca < cb2 : a < b;
-                     });
-  }
+  if (mid == lo || mid == hi || ext[axis] == 0 || hi - lo <= 2) mid = median_split(c, lo, hi, axis);
   const std::uint32_t l = build_top(c, lo, mid), r = build_top(c, mid, hi);
   return new_cluster({l, r});
 }

@@ -161,6 +161,8 @@ public:
 private:
   void drop_unreachable(std::size_t patches);
   std::uint32_t new_cluster(const std::vector<std::uint32_t> &kids);
+  int centroid_axis(const std::vector<std::uint32_t> &ids, std::size_t lo, std::size_t hi, Box *box) const;
+  std::size_t median_split(std::vector<std::uint32_t> &ids, std::size_t lo, std::size_t hi, int axis) const;
   std::uint32_t build_region(std::vector<std::uint32_t> &patches, std::size_t lo, std::size_t hi);
   std::uint32_t build_top(std::vector<std::uint32_t> &chunks, std::size_t lo, std::size_t hi);
   void merge_groups(std::uint32_t id);
