@@ -187,7 +187,16 @@ PairEstimate ff::estimate_pair(const Tri &P, const Tri &Q, std::uint64_t seed, c
       return std::pair<int, int>(seen, m);
     };
     const int nr = rays_for(s, f_unocc);
-    const auto [seen, cast] = batch(nr);
+    auto [seen, cast] = batch(nr);
+    // No ray carried weight: every sample fell where the kernel vanishes (a pair straddling
+    // a plane, whose small front part the few rays missed). Taking such a pair as wholly
+    // visible let light through walls; it gets more rays, and counts as hidden if even
+    // kMaxRays find none of its front part.
+    for (int tried = nr; !(wsum > 0) && tried < kMaxRays;) {
+      const int more = std::min(kMaxRays - tried, std::max(nr, 8));
+      std::tie(seen, cast) = batch(more);
+      tried += more;
+    }
     // Penumbra: the first rays disagree, so the visible fraction is what the estimate
     // hinges on; such pairs get more rays, in proportion to their form factor.
     if (seen > 0 && seen < cast && s.penumbra_rays_form_factor > 0) {
@@ -198,7 +207,7 @@ PairEstimate ff::estimate_pair(const Tri &P, const Tri &Q, std::uint64_t seed, c
         batch(more);
       }
     }
-    const double vis_fraction = wsum > 0 ? wvis / wsum : 1.0;
+    const double vis_fraction = wsum > 0 ? wvis / wsum : 0.0;
     out.f = float(f_unocc * vis_fraction);
     return out;
   }

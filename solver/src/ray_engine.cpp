@@ -28,8 +28,11 @@ constexpr double kEpsilonMin_m = 1e-6;
 constexpr double kEpsilonMax_m = 1e-3;
 // Never closer than this many float ulps of the largest coordinate: Embree works in float.
 constexpr double kEpsilonUlps = 64;
-// Visibility rays stop this fraction short of the far end.
-constexpr float kShadowEpsilon = 1e-4f;
+// Visibility rays stop this fraction short of the far end: a few float ulps of t = 1. The
+// far end is already ε in front of its own surface, so the ray cannot reach that; a longer
+// gap (10⁻⁴ of the length, before) let rays to points within it of a wall end before the
+// wall, and light leaked through walls drawn back to back between two rooms.
+constexpr float kShadowEpsilon = 1e-6f;
 
 const char *error_name(RTCError code) {
   switch (code) {
@@ -55,6 +58,9 @@ struct RayEngine::Impl {
   RTCScene scene = nullptr;
   Options options;
   double epsilon = 0, diagonal = 0;
+  // Embree holds floats relative to the centre of the scene's bounds, so that a model
+  // georeferenced 10⁵–10⁶ m from the origin keeps the precision of one at the origin.
+  Vec3 origin{0, 0, 0};
   std::size_t patches = 0;
   struct Triangle {
     Vec3 v[3], normal;
@@ -102,9 +108,9 @@ struct RayEngine::Impl {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRay ray;
-    ray.org_x = float(o.x());
-    ray.org_y = float(o.y());
-    ray.org_z = float(o.z());
+    ray.org_x = float(o.x() - origin.x());
+    ray.org_y = float(o.y() - origin.y());
+    ray.org_z = float(o.z() - origin.z());
     ray.dir_x = float(e.x() - o.x());
     ray.dir_y = float(e.y() - o.y());
     ray.dir_z = float(e.z() - o.z());
@@ -140,12 +146,12 @@ RayEngine::RayEngine(const PatchMesh &mesh, Options options) : impl_(std::make_u
   rtcSetSceneFlags(m.scene, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
 
   Eigen::AlignedBox3d box;
-  double max_coord = 0;
   for (const Patch &p : mesh.patches())
-    for (const Vec3 &v : p.v) {
-      box.extend(v);
-      max_coord = std::max(max_coord, v.cwiseAbs().maxCoeff());
-    }
+    for (const Vec3 &v : p.v) box.extend(v);
+  if (!mesh.patches().empty()) m.origin = box.center();
+  double max_coord = 0;  // relative to the origin
+  for (const Patch &p : mesh.patches())
+    for (const Vec3 &v : p.v) max_coord = std::max(max_coord, (v - m.origin).cwiseAbs().maxCoeff());
 
   if (!mesh.patches().empty()) {
     RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -165,9 +171,9 @@ RayEngine::RayEngine(const PatchMesh &mesh, Options options) : impl_(std::make_u
     for (std::size_t i = 0; i < n; ++i) {
       const Patch &p = mesh[i];
       for (int k = 0; k < 3; ++k) {
-        vb[9 * i + 3 * k + 0] = float(p.v[k].x());
-        vb[9 * i + 3 * k + 1] = float(p.v[k].y());
-        vb[9 * i + 3 * k + 2] = float(p.v[k].z());
+        vb[9 * i + 3 * k + 0] = float(p.v[k].x() - m.origin.x());
+        vb[9 * i + 3 * k + 1] = float(p.v[k].y() - m.origin.y());
+        vb[9 * i + 3 * k + 2] = float(p.v[k].z() - m.origin.z());
         ib[3 * i + k] = unsigned(3 * i + k);
       }
     }
@@ -212,9 +218,9 @@ RayEngine::Hit RayEngine::intersect(const Vec3 &o, const Vec3 &d, double tmin, d
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  rh.ray.org_x = float(o.x());
-  rh.ray.org_y = float(o.y());
-  rh.ray.org_z = float(o.z());
+  rh.ray.org_x = float(o.x() - impl_->origin.x());
+  rh.ray.org_y = float(o.y() - impl_->origin.y());
+  rh.ray.org_z = float(o.z() - impl_->origin.z());
   rh.ray.dir_x = float(d.x());
   rh.ray.dir_y = float(d.y());
   rh.ray.dir_z = float(d.z());

@@ -17,7 +17,7 @@ namespace lw {
 class RayEngine {
 public:
   struct Options {
-    bool robust = false;  // RTC_SCENE_FLAG_ROBUST: slower, watertight traversal
+    bool robust = false;  // RTC_SCENE_FLAG_ROBUST: watertight traversal, 3× the form factors' time
     // ε = epsilon_relative × scene diagonal, clamped to [1 µm, 1 mm] and never below 64
     // float ulps of the largest coordinate (docs/form-factors.md).
     double epsilon_relative = 1e-5;

@@ -70,11 +70,18 @@ inline void basis(const Vec3 &n, Vec3 *t, Vec3 *b) {
   *b = n.cross(*t);
 }
 
+// Samples keep this share of a triangle's size inside its edges: a visibility ray never
+// starts or ends on an edge that a wall meets, where walls drawn back to back between two
+// rooms would let it pass between them (the offset ε along the normal alone cannot keep it
+// in its room there). The bias is far below the estimators' noise.
+constexpr double kSampleInset = 1e-4;
+
 // Maps the unit square onto the triangle, area-uniformly and continuously (the square-root
-// warp), so strata of the square stay strata of the triangle.
+// warp), so strata of the square stay strata of the triangle; the triangle is shrunk about
+// its centroid by kSampleInset.
 inline Vec3 square_to_triangle(const Vec3 &a, const Vec3 &b, const Vec3 &c, double u, double v) {
-  const double su = std::sqrt(u);
-  return (1 - su) * a + (su * (1 - v)) * b + (su * v) * c;
+  const double su = std::sqrt(u), k = 1 - kSampleInset, m = kSampleInset / 3;
+  return (k * (1 - su) + m) * a + (k * su * (1 - v) + m) * b + (k * su * v + m) * c;
 }
 
 // Point s of n on a triangle: a Hammersley set (u = (s + ½)/n, v = radical inverse of s)
