@@ -64,7 +64,7 @@ int run_mesh(const MeshOptions &o) {
 Action add_mesh_command(CLI::App &app) {
   auto o = std::make_shared<MeshOptions>();
   CLI::App *cmd = app.add_subcommand("mesh", "Subdivide a scene into radiosity patches and write them as VTK PolyData");
-  cmd->add_option("scene", o->scene, "Scene file (.json) or OBJ file")->required();
+  cmd->add_option("scene", o->scene, "Scene file (.json), or a model file as a scene (.obj, .hbjson, .gltf, .glb, .fbx, .dae, .3ds, .stl, .dxf)")->required();
   cmd->add_option("-o,--output", o->output, "Output .vtp file (VTK XML PolyData, opens in ParaView)")
       ->capture_default_str();
   cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")

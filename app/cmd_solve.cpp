@@ -301,7 +301,7 @@ int run_solve(const SolveOptions &o) {
 Action add_solve_command(CLI::App &app) {
   auto o = std::make_shared<SolveOptions>();
   CLI::App *cmd = app.add_subcommand("solve", "Solve a scene's radiosity and write the solution to OUTDIR");
-  cmd->add_option("scene", o->scene, "Scene file (.json) or OBJ file")->required();
+  cmd->add_option("scene", o->scene, "Scene file (.json), or a model file as a scene (.obj, .hbjson, .gltf, .glb, .fbx, .dae, .3ds, .stl, .dxf)")->required();
   cmd->add_option("-o,--output", o->outdir, "Output folder")->capture_default_str();
   cmd->add_option("--method", o->method,
                   "auto (hierarchical past 1000 patches, else Gauss-Seidel), hierarchical, "

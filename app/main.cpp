@@ -13,7 +13,7 @@
 
 int main(int argc, char **argv) {
   CLI::App app{"lightwell: a radiosity-first architectural lighting solver.\n"
-               "Scenes are JSON files (docs/scene-format.md) or bare OBJ files with their MTL."};
+               "Scenes are JSON files (docs/scene-format.md) or bare model files: OBJ with its MTL, Honeybee HBJSON, glTF, FBX, COLLADA, 3DS, STL, DXF."};
   app.require_subcommand(1);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "No progress lines")->trigger_on_parse();

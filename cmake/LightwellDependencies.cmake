@@ -10,6 +10,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML
 find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 
 # Debian's OpenImageIO target names /usr/include/opencv4, which does not exist.

@@ -6,6 +6,10 @@ add_library(lightwell_meshing
   src/photometry_ies.cpp
   src/photometry_ldt.cpp
   src/geometry_io.cpp
+  src/hbjson_io.cpp
+  src/assimp_io.cpp
+  src/polygon_cut.cpp
+  src/overlaps.cpp
   src/patch_mesh.cpp
   src/refine_cgal.cpp
   src/vtk_io.cpp
@@ -14,6 +18,6 @@ add_library(lightwell::meshing ALIAS lightwell_meshing)
 target_include_directories(lightwell_meshing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_meshing
   PUBLIC Eigen3::Eigen OpenMeshCore
-  PRIVATE CGAL::CGAL TBB::tbb nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double
+  PRIVATE CGAL::CGAL TBB::tbb nlohmann_json::nlohmann_json assimp::assimp tinyobjloader::tinyobjloader_double
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML lightwell_warnings)
 target_compile_definitions(lightwell_meshing PUBLIC _USE_MATH_DEFINES)

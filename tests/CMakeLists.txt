@@ -10,6 +10,7 @@ function(lightwell_test name)
   target_compile_definitions(${name} PRIVATE
     LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
     LIGHTWELL_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference"
+    LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

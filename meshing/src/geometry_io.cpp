@@ -2,6 +2,9 @@
 // OFF through OpenMesh. A validating pass over OBJ text gives line numbers to errors.
 #include "geometry_io.h"
 
+#include "assimp_io.h"
+#include "hbjson_io.h"
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <tiny_obj_loader.h>
@@ -253,6 +256,8 @@ int resolve_material(Scene &scene, LoadContext &ctx, const std::string &name,
   return int(scene.materials.size()) - 1;
 }
 
+}  // namespace
+
 int resolve_surface(Scene &scene, const std::string &name, const std::string &file) {
   for (std::size_t i = 0; i < scene.surfaces.size(); ++i)
     if (scene.surfaces[i].name == name && scene.surfaces[i].file == file) return int(i);
@@ -282,6 +287,23 @@ void add_polygon(Scene &scene, std::vector<Vec3> poly, int surface, int material
   }
   if (kept == 0) ++scene.dropped_degenerate;
 }
+
+int define_material(Scene &scene, LoadContext &ctx, const Material &m, const std::string &file,
+                    const std::string &where) {
+  const int id = scene.find_material(m.name);
+  if (id >= 0) return id;
+  scene.materials.push_back(m);
+  ctx.material_origin.push_back({file, where});
+  ctx.material_key_where.emplace_back();
+  return int(scene.materials.size()) - 1;
+}
+
+int scene_material(Scene &scene, LoadContext &ctx, const std::string &name, const std::string &file,
+                   const std::string &where) {
+  return resolve_material(scene, ctx, name, nullptr, nullptr, file, where);
+}
+
+namespace {
 
 void load_obj(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
   const std::string file = req.path.string();
@@ -533,10 +555,29 @@ void load_geometry(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
     load_obj(req, scene, ctx);
   } else if (ext == ".ply" || ext == ".off") {
     load_openmesh(req, scene, ctx, ext);
+  } else if (ext == ".hbjson") {
+    if (req.surface || req.material)
+      throw InputError(req.scene_file, req.where + (req.surface ? "/surface" : "/material"),
+                       "a Honeybee model names its own surfaces and materials");
+    load_hbjson(req, scene, ctx);
+  } else if (assimp_format(ext)) {
+    load_assimp(req, scene, ctx);
   } else {
-    throw InputError(req.scene_file, req.where + "/file",
-                     "unsupported geometry format \"" + ext + "\" (obj, ply, off)");
+    throw InputError(req.scene_file, req.where.empty() ? "" : req.where + "/file",
+                     "unsupported geometry format \"" + ext +
+                         "\" (obj, ply, off, hbjson, gltf, glb, fbx, dae, 3ds, stl, dxf)");
   }
+  if (req.apertures_closed && ext != ".hbjson")
+    throw InputError(req.scene_file, req.where + "/apertures", "\"apertures\" is for Honeybee models (.hbjson)");
+  if (req.emission_scale_lm_m2 && !assimp_format(ext))
+    throw InputError(req.scene_file, req.where + "/emission_scale_lm_m2",
+                     "\"emission_scale_lm_m2\" is for the formats read by Assimp (gltf, glb, fbx, dae, 3ds, stl, dxf)");
 }
+
+bool bare_model_format(const std::string &lower_ext) {
+  return lower_ext == ".obj" || lower_ext == ".hbjson" || assimp_format(lower_ext);
+}
+
+Vec3 format_up(const std::string &lower_ext) { return lower_ext == ".hbjson" ? Vec3::UnitZ() : Vec3::UnitY(); }
 
 }  // namespace lw

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 namespace lw::detail {
@@ -119,5 +120,10 @@ inline Rgb normalise_to_y1(const JsonNode &n) {
   if (!(y > 0)) n.fail("a colour must have positive luminance Y");
   return c / y;
 }
+
+// The whole of a file; an InputError if it cannot be read.
+std::string read_text(const std::filesystem::path &path);
+// Parses a JSON document; a syntax error names its line and column in `file`.
+nlohmann::json parse_json(const std::string &text, const std::string &file);
 
 }  // namespace lw::detail

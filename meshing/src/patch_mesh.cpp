@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <map>
 #include <numeric>
 #include <unordered_map>
@@ -330,7 +332,55 @@ double PatchMesh::max_edge_m() const {
   return e;
 }
 
+namespace {
+
+// Peak memory per patch of meshing and a hierarchical solve (bytes): 5.3 KiB measured on the
+// Honeybee house between 26,260 and 103,132 patches (313 and 720 MB peak resident).
+constexpr double kBytesPerPatch = 5.5 * 1024;
+
+// A face's edge-length target: its surface's, else its material's, else the scene's (m).
+double target_edge_m(const Scene &scene, const InputTriangle &t) {
+  double edge = scene.meshing.max_edge_m;
+  if (scene.materials[t.material].max_edge_m) edge = *scene.materials[t.material].max_edge_m;
+  if (scene.surfaces[t.surface].max_edge_m) edge = *scene.surfaces[t.surface].max_edge_m;
+  return edge;
+}
+
+std::string thousands(double v) {
+  std::string s = std::to_string(static_cast<unsigned long long>(std::min(v, 1.8e19)));
+  for (int i = int(s.size()) - 3; i > 0; i -= 3) s.insert(std::size_t(i), ",");
+  return s;
+}
+
+}  // namespace
+
+double estimate_patches(const Scene &scene) {
+  // Delaunay refinement to a maximum edge e leaves triangles of mean area about
+  // kMeanPatchShare × the equilateral √3/4 e² (measured on the bundled scenes), and every
+  // input face is at least one patch.
+  constexpr double kMeanPatchShare = 0.5;
+  double n = 0;
+  for (const InputTriangle &t : scene.triangles) {
+    const double a_m2 = 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
+    const double e_m = target_edge_m(scene, t);
+    n += std::max(1.0, a_m2 / (kMeanPatchShare * std::sqrt(3.0) / 4 * e_m * e_m));
+  }
+  return n;
+}
+
 PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
+  // Absurd sizes fail fast, before any work: a target of 0.5 mm, or one vertex 4,000 km out.
+  if (const double n = estimate_patches(scene); n > double(scene.meshing.max_patches)) {
+    const double gib = n * kBytesPerPatch / double(1ull << 30);
+    char mem[64], edge[64];
+    std::snprintf(mem, sizeof mem, "%.3g", gib);
+    std::snprintf(edge, sizeof edge, "%g", scene.meshing.max_edge_m);
+    throw InputError(scene.source.string(), "/meshing/max_patches",
+                     "the scene would make about " + thousands(n) + " patches (about " + mem +
+                         " GiB to mesh and solve), over the limit of " + thousands(double(scene.meshing.max_patches)) +
+                         ": raise max_edge_m (now " + edge +
+                         " m), check the model's scale and far-away vertices, or raise meshing.max_patches");
+  }
   // Group by (surface, material), then split into planar regions.
   std::map<std::pair<int, int>, std::vector<int>> groups;
   for (std::size_t i = 0; i < scene.triangles.size(); ++i)
@@ -341,11 +391,7 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
 
   std::vector<RegionPatches> refined(regions.size());
   tbb::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
-    const InputTriangle &t0 = scene.triangles[regions[r][0]];
-    double edge = scene.meshing.max_edge_m;
-    if (scene.materials[t0.material].max_edge_m) edge = *scene.materials[t0.material].max_edge_m;
-    if (scene.surfaces[t0.surface].max_edge_m) edge = *scene.surfaces[t0.surface].max_edge_m;
-    refined[r] = refine_region_3d(scene.triangles, regions[r], edge);
+    refined[r] = refine_region_3d(scene.triangles, regions[r], target_edge_m(scene, scene.triangles[regions[r][0]]));
   });
   PatchMesh mesh = PatchMeshBuilder::build(refined);
 

@@ -15,6 +15,8 @@ namespace lw {
 
 namespace fs = std::filesystem;
 using detail::JsonNode;
+using detail::parse_json;
+using detail::read_text;
 
 InputError::InputError(std::string file, std::string where, std::string what)
     : std::runtime_error(file + (where.empty() ? "" : ": " + where) + ": " + what),
@@ -39,15 +41,15 @@ int Scene::find_material(const std::string &name) const {
   return -1;
 }
 
-namespace {
-
-std::string read_text(const fs::path &path) {
+std::string detail::read_text(const fs::path &path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file (missing or unreadable)");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
+
+namespace {
 
 
 void check_reflectance(const Rgb &r, const std::string &file, const std::string &where,
@@ -170,8 +172,9 @@ Grid read_grid(const JsonNode &n, int index) {
   return grid;
 }
 
-View read_view(const JsonNode &n, int index) {
+View read_view(const JsonNode &n, int index, const Vec3 &scene_up) {
   View v;
+  v.up = scene_up;
   n.expect_keys({"name", "eye_m", "look_at_m", "up", "vfov_deg", "size", "spp", "comment"});
   v.name = n.has("name") ? n.at("name").string() : "view" + std::to_string(index);
   v.eye_m = n.at("eye_m").vec3();
@@ -215,6 +218,20 @@ void read_solver(SolverSettings &s, const JsonNode &n) {
 // Sets emission_lm_m2 of flux-specified materials from the area that uses them, and checks
 // the scene for what cannot be solved.
 void finish_scene(Scene &scene) {
+  if (const std::size_t moved = weld_corners(scene, scene.meshing.weld_m))
+    scene.warnings.push_back(scene.source.string() + ": " + std::to_string(moved) +
+                             " face corners lay within " + detail::JsonNode::fmt(scene.meshing.weld_m) +
+                             " m of others and were welded to them (meshing.weld_m)");
+  if (!scene.triangles.empty()) {
+    Eigen::AlignedBox3d box;
+    for (const auto &t : scene.triangles)
+      for (const auto &p : t.p) box.extend(p);
+    const std::size_t cut = cut_coplanar_overlaps(scene, std::max(1e-9, 1e-6 * box.diagonal().norm()));
+    if (cut)
+      scene.warnings.push_back(scene.source.string() + ": " + std::to_string(cut) +
+                               " faces lay under later coplanar faces (a window drawn on its wall, a face drawn "
+                               "twice) and were cut: the later face wins");
+  }
   std::vector<double> area(scene.materials.size(), 0.0);
   for (const auto &t : scene.triangles) area[t.material] += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
   for (std::size_t i = 0; i < scene.materials.size(); ++i) {
@@ -232,7 +249,7 @@ void finish_scene(Scene &scene) {
   // A bare OBJ has no JSON path to name.
   std::string ext = scene.source.extension().string();
   for (auto &c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  const bool json = ext != ".obj";
+  const bool json = !bare_model_format(ext);
   if (scene.triangles.empty())
     throw InputError(scene.source.string(), json ? "/geometry" : "",
                      "the scene has no faces" +
@@ -277,8 +294,10 @@ void validate_materials(Scene &scene, const LoadContext &ctx) {
   }
 }
 
+}  // namespace
+
 // Parses a JSON document; a syntax error names its line and column.
-nlohmann::json parse_json(const std::string &text, const std::string &file) {
+nlohmann::json detail::parse_json(const std::string &text, const std::string &file) {
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error &e) {
@@ -304,7 +323,6 @@ nlohmann::json parse_json(const std::string &text, const std::string &file) {
   }
 }
 
-}  // namespace
 
 Scene load_scene(const fs::path &path) {
   Scene scene;
@@ -313,8 +331,9 @@ Scene load_scene(const fs::path &path) {
   std::string ext = path.extension().string();
   for (auto &c : ext) c = char(std::tolower(c));
 
-  if (ext == ".obj") {
+  if (bare_model_format(ext)) {
     scene.name = path.stem().string();
+    scene.up = format_up(ext);
     GeometryRequest req;
     req.path = path;
     req.scene_file = file;
@@ -330,9 +349,14 @@ Scene load_scene(const fs::path &path) {
   const nlohmann::json doc = parse_json(text, file);
   const JsonNode root(doc, file, "");
   if (!root.is_object()) root.fail("a scene file must hold a JSON object");
-  root.expect_keys({"name", "geometry", "materials", "lights", "grids", "views", "meshing", "solver",
+  root.expect_keys({"name", "up", "geometry", "materials", "lights", "grids", "views", "meshing", "solver",
                     "comment", "expected"});
   scene.name = root.has("name") ? root.at("name").string() : path.stem().string();
+  if (root.has("up")) {
+    const std::string up = root.at("up").string();
+    if (up == "z") scene.up = Vec3::UnitZ();
+    else if (up != "y") root.at("up").fail("unknown up axis \"" + up + "\" (\"y\" or \"z\")");
+  }
 
   // Scene materials: overrides (by name) of MTL materials, or new ones.
   std::map<std::string, JsonNode> overrides;
@@ -351,7 +375,8 @@ Scene load_scene(const fs::path &path) {
   if (!geo.is_array() || geo.size() == 0) geo.fail("expected a non-empty array of geometry files");
   for (std::size_t gi = 0; gi < geo.size(); ++gi) {
     const JsonNode g = geo.at(gi);
-    g.expect_keys({"file", "scale", "rotate_deg", "translate_m", "material", "surface", "comment"});
+    g.expect_keys({"file", "scale", "rotate_deg", "translate_m", "material", "surface", "apertures",
+                   "emission_scale_lm_m2", "comment"});
     GeometryRequest req;
     const fs::path rel = g.at("file").string();
     req.path = rel.is_absolute() ? rel : path.parent_path() / rel;
@@ -363,6 +388,13 @@ Scene load_scene(const fs::path &path) {
     req.transform = read_transform(g);
     if (g.has("material")) req.material = g.at("material").string();
     if (g.has("surface")) req.surface = g.at("surface").string();
+    if (g.has("apertures")) {
+      const std::string a = g.at("apertures").string();
+      if (a != "open" && a != "closed") g.at("apertures").fail("unknown apertures \"" + a + "\" (open, closed)");
+      req.apertures_closed = a == "closed";
+    }
+    if (g.has("emission_scale_lm_m2"))
+      req.emission_scale_lm_m2 = g.at("emission_scale_lm_m2").number_in(0, 1e9, " (lm/m²)");
     load_geometry(req, scene, ctx);
   }
   // Scene materials that no geometry used are still defined (and may be referenced later).
@@ -385,7 +417,7 @@ Scene load_scene(const fs::path &path) {
     if (!ls.is_array()) ls.fail("expected an array of lights");
     detail::PhotometryCache photometries;
     for (std::size_t i = 0; i < ls.size(); ++i)
-      detail::read_light(ls.at(i), int(i), path.parent_path(), photometries, scene.lights);
+      detail::read_light(ls.at(i), int(i), path.parent_path(), photometries, scene.up, scene.lights);
   }
   if (root.has("grids")) {
     const JsonNode gs = root.at("grids");
@@ -395,11 +427,13 @@ Scene load_scene(const fs::path &path) {
   if (root.has("views")) {
     const JsonNode vs = root.at("views");
     if (!vs.is_array()) vs.fail("expected an array of views");
-    for (std::size_t i = 0; i < vs.size(); ++i) scene.views.push_back(read_view(vs.at(i), int(i)));
+    for (std::size_t i = 0; i < vs.size(); ++i) scene.views.push_back(read_view(vs.at(i), int(i), scene.up));
   }
   if (root.has("meshing")) {
     const JsonNode m = root.at("meshing");
-    m.expect_keys({"max_edge_m", "per_surface", "per_material", "comment"});
+    m.expect_keys({"max_edge_m", "max_patches", "weld_m", "per_surface", "per_material", "comment"});
+    if (m.has("weld_m")) scene.meshing.weld_m = m.at("weld_m").number_in(0, 1, " (m)");
+    if (m.has("max_patches")) scene.meshing.max_patches = std::size_t(m.at("max_patches").integer(1, 1000000000));
     if (m.has("max_edge_m")) scene.meshing.max_edge_m = m.at("max_edge_m").positive("max_edge_m");
     if (m.has("per_material")) {
       const JsonNode pm = m.at("per_material");

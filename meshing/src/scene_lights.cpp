@@ -46,10 +46,10 @@ std::optional<Vec3> perpendicular(const Vec3 &v, const Vec3 &axis) {
   return p.normalized();
 }
 
-const Vec3 kSceneDown(0, -1, 0);  // the nadir of a y-up scene, from which tilt is measured
 
+// `down` is the scene's nadir (-up), the default axis, from which tilt is measured.
 void read_photometric(const detail::JsonNode &n, const fs::path &scene_dir, detail::PhotometryCache &cache,
-                      PointLight &l) {
+                      const Vec3 &down, PointLight &l) {
   if (n.has("distribution")) n.at("distribution").fail("a photometric luminaire's distribution is its file's");
   if (n.has("intensity_cd")) n.at("intensity_cd").fail("a photometric luminaire's intensities are its file's");
   const detail::JsonNode f = n.at("photometry");
@@ -69,7 +69,7 @@ void read_photometric(const detail::JsonNode &n, const fs::path &scene_dir, deta
     else if (m == "linear") l.interpolation = Interpolation::Linear;
     else n.at("interpolation").fail("unknown interpolation \"" + m + "\" (cubic, linear)");
   }
-  l.axis = n.has("axis") ? n.at("axis").unit_vec3() : kSceneDown;
+  l.axis = n.has("axis") ? n.at("axis").unit_vec3() : down;
   if (n.has("c0")) {
     const auto c0 = perpendicular(n.at("c0").unit_vec3(), l.axis);
     if (!c0) n.at("c0").fail("c0 is parallel to the axis: it names no C0 half-plane");
@@ -87,7 +87,7 @@ void read_photometric(const detail::JsonNode &n, const fs::path &scene_dir, deta
     scale = ph.absolute || !(ph.lamp_flux_lm > 0) ? phi / ph.integrated_flux(l.interpolation) : phi / ph.lamp_flux_lm;
   }
   if (!ph.tilt_deg.empty()) {
-    const double tilt = std::acos(std::clamp(l.axis.dot(kSceneDown), -1.0, 1.0)) * (180 / M_PI);
+    const double tilt = std::acos(std::clamp(l.axis.dot(down), -1.0, 1.0)) * (180 / M_PI);
     scale *= ph.tilt_multiplier(tilt);
   }
   l.intensity_scale = scale * l.maintenance_factor;
@@ -96,8 +96,9 @@ void read_photometric(const detail::JsonNode &n, const fs::path &scene_dir, deta
 }  // namespace
 
 void detail::read_light(const JsonNode &n, int index, const fs::path &scene_dir, PhotometryCache &cache,
-                        std::vector<PointLight> &out) {
+                        const Vec3 &scene_up, std::vector<PointLight> &out) {
   PointLight l;
+  l.axis = -scene_up;
   n.expect_keys({"name", "type", "position_m", "flux_lm", "intensity_cd", "color", "distribution", "axis",
                  "photometry", "c0", "rotate_deg", "maintenance_factor", "interpolation", "count", "spacing_m", "comment"});
   l.name = n.has("name") ? n.at("name").string() : "light" + std::to_string(index);
@@ -107,7 +108,7 @@ void detail::read_light(const JsonNode &n, int index, const fs::path &scene_dir,
   if (n.has("color")) l.color = normalise_to_y1(n.at("color"));
   if (n.has("maintenance_factor")) l.maintenance_factor = n.at("maintenance_factor").number_in(1e-6, 1);
   if (n.has("photometry")) {
-    read_photometric(n, scene_dir, cache, l);
+    read_photometric(n, scene_dir, cache, -scene_up, l);
   } else {
     for (const char *key : {"c0", "rotate_deg", "interpolation"})
       if (n.has(key)) n.at(key).fail("only a photometric luminaire (with \"photometry\") has " + std::string(key));

@@ -16,7 +16,8 @@ using PhotometryCache = std::map<std::filesystem::path, std::shared_ptr<const Ph
 
 // Appends the light(s) of entry `n` (index `index` in "lights"; an array entry gives
 // several) to `out`. Photometry files are relative to `scene_dir`.
+// The default axis is the scene's down, -scene_up; tilt is measured from it.
 void read_light(const JsonNode &n, int index, const std::filesystem::path &scene_dir, PhotometryCache &cache,
-                std::vector<PointLight> &out);
+                const Vec3 &scene_up, std::vector<PointLight> &out);
 
 }  // namespace lw::detail

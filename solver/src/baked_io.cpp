@@ -3,6 +3,7 @@
 #include "lightwell/radiosity.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -11,7 +12,8 @@ namespace lw {
 
 namespace {
 
-constexpr char kMagic[8] = {'L', 'W', 'B', 'A', 'K', 'E', '0', '2'};
+constexpr char kMagic[8] = {'L', 'W', 'B', 'A', 'K', 'E', '0', '3'};
+constexpr char kMagicV2[8] = {'L', 'W', 'B', 'A', 'K', 'E', '0', '2'};  // before the scene's up axis
 constexpr char kMagicV1[8] = {'L', 'W', 'B', 'A', 'K', 'E', '0', '1'};  // before photometric luminaires
 constexpr std::uint64_t kMaxCount = 1ull << 32;  // guards against corrupt counts
 
@@ -84,6 +86,7 @@ BakedSolution bake(const Scene &scene, const PatchMesh &input, const RadiositySo
   b.materials = scene.materials;
   b.lights = scene.lights;
   b.views = scene.views;
+  b.up = scene.up;
   const OMesh &m = mesh.mesh();
   for (auto v : m.vertices()) {
     const auto &p = m.point(v);
@@ -158,6 +161,7 @@ void write_baked(const std::string &path, const BakedSolution &b) {
     w.pod(std::int32_t(v.height));
     w.pod(std::int32_t(v.spp));
   }
+  w.vec(b.up);
   w.count(b.vertices_m.size());
   for (std::size_t i = 0; i < b.vertices_m.size(); ++i) {
     w.vec(b.vertices_m[i]);
@@ -183,8 +187,8 @@ BakedSolution read_baked(const std::string &path) {
   Reader r(ss.str(), path);
   char magic[8];
   r.raw(magic, 8);
-  const bool v1 = std::memcmp(magic, kMagicV1, 8) == 0;
-  if (!v1 && std::memcmp(magic, kMagic, 8) != 0) r.fail("wrong magic number");
+  const bool v1 = std::memcmp(magic, kMagicV1, 8) == 0, v2 = std::memcmp(magic, kMagicV2, 8) == 0;
+  if (!v1 && !v2 && std::memcmp(magic, kMagic, 8) != 0) r.fail("wrong magic number");
   BakedSolution b;
   b.scene_name = r.str();
   b.materials.resize(r.count());
@@ -254,6 +258,10 @@ BakedSolution read_baked(const std::string &path) {
     v.width = r.pod<std::int32_t>();
     v.height = r.pod<std::int32_t>();
     v.spp = r.pod<std::int32_t>();
+  }
+  if (!v1 && !v2) {
+    b.up = r.vec();
+    if (!(std::abs(b.up.norm() - 1) < 1e-6)) r.fail("bad up axis");
   }
   const std::size_t nv = r.count();
   b.vertices_m.resize(nv);

@@ -155,6 +155,19 @@ const std::vector<BadCase> &cases() {
                 "/meshing/per_material/nope", {"unknown material name \"nope\""}),
       json_case("UnknownPerSurfaceName", geometry(R"("meshing": { "per_surface": { "nope": 0.1 } })"),
                 "/meshing/per_surface/nope", {"unknown surface name \"nope\""}),
+      // Honeybee models and glTF files at fault: a JSON path or the glTF's own complaint.
+      {"HbjsonMissingGeometry",
+       {{"model.hbjson", R"({"type": "Model", "units": "Meters", "rooms": [{"identifier": "r", "faces": [
+           {"identifier": "f", "face_type": "Floor", "geometry": {"boundary": [[0, 0, 0], [1, 0, 0], [1, 1, 0]]}},
+           {"identifier": "g", "face_type": "Wall"}]}]})"}},
+       "model.hbjson", "model.hbjson", "/rooms/0/faces/1/geometry", {"missing required field"}},
+      {"HbjsonBadCoordinate",
+       {{"model.hbjson", R"({"type": "Model", "rooms": [{"identifier": "r", "faces": [
+           {"identifier": "f", "face_type": "Floor", "geometry": {"boundary": [[0, 0, 0], [1, 0, 0], [1, "1", 0]]}}]}]})"}},
+       "model.hbjson", "model.hbjson", "/rooms/0/faces/0/geometry/boundary/2/1", {"expected a number"}},
+      {"GltfAccessorOutOfRange",
+       {{"scene.json", R"({ "geometry": [ { "file": ")" LIGHTWELL_SOURCE_DIR R"(/tests/meshing/assimp/broken.gltf" } ] })"}},
+       "scene.json", "broken.gltf", "", {"Assimp", "out of range"}},
       // Geometry entries that cannot be used.
       {"PlyWithoutMaterial",
        {{"floor.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -162,8 +175,8 @@ const std::vector<BadCase> &cases() {
         {"scene.json", R"({ "geometry": [ { "file": "floor.ply" } ] })"}},
        "scene.json", "scene.json", "/geometry/0", {"PLY and OFF files carry no materials"}},
       {"UnsupportedFormat",
-       {{"model.stl", "solid x\nendsolid x\n"}, {"scene.json", R"({ "geometry": [ { "file": "model.stl" } ] })"}},
-       "scene.json", "scene.json", "/geometry/0/file", {"unsupported geometry format \".stl\""}},
+       {{"model.xyz", "0 0 0\n"}, {"scene.json", R"({ "geometry": [ { "file": "model.xyz" } ] })"}},
+       "scene.json", "scene.json", "/geometry/0/file", {"unsupported geometry format \".xyz\""}},
       json_case("SurfaceForAnObj", geometry("", R"("file": "good.obj", "surface": "x")"), "/geometry/0/surface",
                 {"OBJ files name their own surfaces"}),
       // Emission that cannot be used.

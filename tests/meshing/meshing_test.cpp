@@ -446,20 +446,21 @@ TEST(DegenerateInput, NearDuplicateVerticesOfAFan) {
   }
 }
 
-// Two coplanar faces of one surface and material that overlap: the mesher covers their
-// union once, and the command says that the patches cover less than the input.
+// Two coplanar faces of one surface and material that overlap (a face drawn twice): loading
+// keeps the later (overlaps.cpp), so the patches cover the input once, and the command says
+// what it cut.
 TEST(DegenerateInput, OverlappingFacesAreMeshedOnceWithAWarning) {
   TempDir dir;
   dir.write("twice.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl grey\nf 1 2 3 4\nf 1 2 3 4\n");
   const auto scene = dir.write("scene.json", R"({ "geometry": [ { "file": "twice.obj" } ],
       "materials": { "grey": {} }, "meshing": { "max_edge_m": 0.2 } })");
   const lw::Scene s = lw::load_scene(scene);
-  EXPECT_NEAR(s.input_area_m2, 2.0, 1e-12);
+  EXPECT_NEAR(s.input_area_m2, 1.0, 1e-12);
   EXPECT_NEAR(lw::mesh_scene(s).total_area_m2(), 1.0, 1e-9);
   const auto r = lwtest::run_lightwell("-q mesh " + lwtest::quoted(scene) + " -o " + lwtest::quoted(dir / "p.vtp"), dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("lightwell: warning: the patches cover 1 m² of the input faces' 2 m²"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("lightwell: warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the later face wins"), std::string::npos) << r.err;
 }
 
 TEST(DegenerateInput, FromTrianglesSharesVerticesWithinARegionOnly) {

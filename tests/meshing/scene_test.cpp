@@ -74,11 +74,11 @@ TEST(ObjMtl, GroupsAndMaterialsSurvive) {
             "g floor\n"
             "usemtl paint\n"
             "f 5 8 4 1\n"
-            "g sheer\n"
+            "g sheer\n"  // the shelf's other side (drawn the same way, the later face would win)
             "usemtl veil\n"
-            "f 1 2 6\n"
+            "f 6 2 1\n"
             "usemtl tinted\n"
-            "f 1 6 5\n");
+            "f 5 6 1\n");
   const lw::Scene s = lw::load_scene(dir / "room.obj");
   ASSERT_EQ(s.surfaces.size(), 4u);  // floor appears twice in the file: one surface
   std::vector<std::pair<std::string, std::string>> faces;

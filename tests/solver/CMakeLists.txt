@@ -24,3 +24,9 @@ target_link_libraries(hierarchical_tests PRIVATE lightwell::solver TBB::tbb)
 lightwell_test(luminaire_tests luminaire_test.cpp)
 target_include_directories(luminaire_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(luminaire_tests PRIVATE lightwell::solver nlohmann_json::nlohmann_json)
+
+# Real models solved: the Honeybee samples (tests/models) with their rooms lit, no leaks and
+# open air boundaries; glTF/GLB/DAE like the equivalent OBJ; a model far from the origin.
+lightwell_test(real_model_tests real_models_test.cpp)
+target_include_directories(real_model_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(real_model_tests PRIVATE lightwell::solver nlohmann_json::nlohmann_json)

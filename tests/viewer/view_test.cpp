@@ -580,6 +580,30 @@ TEST(ViewScreenshot, FalseColourLuxHasItsLegend) {
 
 lw::Vec3 cam_vec(const double *p) { return {p[0], p[1], p[2]}; }
 
+// A z-up scene without views (a Honeybee model) opens upright: the camera's up is +z, it looks
+// down on the scene from above one corner, and mouse look yaws about +z.
+TEST(ViewStyle, ZUpSceneOpensUpright) {
+  lw::BakedSolution b = flat_quad(lw::Rgb::Constant(1));  // a floor in z = 0
+  b.views.clear();
+  b.up = lw::Vec3::UnitZ();
+  lw::ViewOptions o;
+  o.outdir = "unused";
+  lw::viewer::ViewerScene scene(std::move(b), {}, o);
+  EXPECT_EQ(scene.world_up(), lw::Vec3::UnitZ());
+  vtkCamera *cam = scene.renderer()->GetActiveCamera();
+  const lw::Vec3 up = cam_vec(cam->GetViewUp()), eye = cam_vec(cam->GetPosition()), focal = cam_vec(cam->GetFocalPoint());
+  const lw::Vec3 d = (focal - eye).normalized();
+  EXPECT_GT(eye.z(), focal.z());                        // from above
+  EXPECT_NEAR(up.dot(d), 0, 1e-9);                       // a proper camera frame
+  EXPECT_NEAR(up.normalized().dot((lw::Vec3::UnitZ() - lw::Vec3::UnitZ().dot(d) * d).normalized()), 1, 1e-9);  // no roll
+  vtkNew<lw::viewer::ViewerStyle> style;
+  style->set_scene(&scene);
+  style->look(90, 0);
+  const lw::Vec3 d2 = (cam_vec(cam->GetFocalPoint()) - cam_vec(cam->GetPosition())).normalized();
+  EXPECT_NEAR(d2.z(), d.z(), 1e-9);  // a yaw about +z keeps the elevation
+  EXPECT_NEAR(d2.dot(d), d.z() * d.z(), 1e-9);
+}
+
 TEST(ViewStyle, KeysDriveTheCameraAndTheScene) {
   lw::BakedSolution b = flat_quad(lw::Rgb::Constant(1));
   lw::View side = b.views[0];

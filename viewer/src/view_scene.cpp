@@ -187,7 +187,7 @@ ViewerScene::ViewerScene(BakedSolution baked, std::vector<MeasurementGrid> grids
     hi = hi.cwiseMax(p);
   }
   diagonal_m_ = baked_.vertices_m.empty() ? 1.0 : std::max(1e-6, (hi - lo).norm());
-  if (!baked_.views.empty() && baked_.views[0].up.norm() > 0) up_ = baked_.views[0].up.normalized();
+  up_ = baked_.up;  // the scene's: +z for Honeybee and other architectural models
 
   vertex_lux_ = vertex_illuminance_lx(baked_);
   vertex_cd_ = vertex_luminance_cd_m2(baked_);
@@ -401,6 +401,7 @@ void ViewerScene::fit_camera() {
   cam->SetPosition(dir.data());
   cam->SetViewUp(up_.data());
   cam->SetViewAngle(40);
+  cam->OrthogonalizeViewUp();
   renderer_->ResetCamera();
   renderer_->ResetCameraClippingRange();
   view_ = -1;

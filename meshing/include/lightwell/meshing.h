@@ -84,7 +84,13 @@ struct MeshingStats {
 
 // Subdivides every input surface of the scene into patches. The edge-length target of a face
 // is its surface's max_edge_m if set, else its material's, else scene.meshing.max_edge_m.
+// A scene estimated to make more than scene.meshing.max_patches patches is refused before
+// any work, with an InputError that gives the estimate and the memory it would need.
 PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats = nullptr);
+
+// The number of patches mesh_scene would make, estimated from the faces' areas and edge
+// targets (within about a factor of 2), in moments.
+double estimate_patches(const Scene &scene);
 
 // Patch-mesh data for VTK XML PolyData export: named per-cell and per-point arrays.
 struct VtkArray {

@@ -80,7 +80,7 @@ struct PointLight {
   Rgb color{1, 1, 1};      // chromaticity, normalised to Y = 1
   LightDistribution distribution = LightDistribution::Isotropic;
   Vec3 axis{0, -1, 0};     // reference direction for non-isotropic distributions (unit);
-                           // default straight down, scenes being y-up (View::up)
+                           // default straight down: -Scene::up
 
   // A photometric luminaire (distribution == Photometric): its file's distribution, with
   // γ = 0 along `axis` and C = 0 along `c0` (unit, ⟂ axis); C90 lies along c0 × axis.
@@ -124,6 +124,11 @@ struct View {
 
 struct MeshingSettings {
   double max_edge_m = 0.25;  // default maximum patch edge length (m)
+  // Scenes estimated to make more patches are refused before meshing (estimate_patches).
+  std::size_t max_patches = 2'000'000;
+  // Corners of input faces closer than this are welded, closing cracks (m); 0: off. A
+  // Honeybee model sets it to its own `tolerance` unless the scene gives one.
+  double weld_m = 0;
 };
 
 struct SolverSettings {
@@ -141,6 +146,9 @@ struct SolverSettings {
 struct Scene {
   std::string name;
   std::filesystem::path source;        // the scene file
+  // The scene's up direction (unit): +y (the default, and OBJ's convention) or +z (Honeybee,
+  // Rhino, Revit, IFC). Views' default up, lights' default axis (-up), and the viewer's.
+  Vec3 up{0, 1, 0};
   std::vector<Material> materials;
   std::vector<Surface> surfaces;
   std::vector<InputTriangle> triangles;
@@ -160,7 +168,9 @@ struct Scene {
 // about a parser's error offsets.
 std::string text_position(const std::string &text, std::size_t byte);
 
-// Reads a scene file (.json), or a bare .obj with its MTL as a scene. Throws InputError.
+// Reads a scene file (.json), or a bare model file as a scene: an .obj with its MTL (y-up),
+// a Honeybee .hbjson (z-up), or a file Assimp reads (.gltf, .glb, .fbx, .dae, .3ds, .stl,
+// .dxf; y-up). Throws InputError.
 Scene load_scene(const std::filesystem::path &path);
 
 }  // namespace lw

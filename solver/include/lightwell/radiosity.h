@@ -168,6 +168,7 @@ struct BakedSolution {
   std::vector<Material> materials;
   std::vector<PointLight> lights;
   std::vector<View> views;
+  Vec3 up{0, 1, 0};  // the scene's up (unit); +y in files written before LWBAKE03
   std::vector<Vec3> vertices_m;
   std::vector<std::array<int, 3>> faces;  // vertex indices per patch
   std::vector<int> face_material, face_surface;
