@@ -48,6 +48,8 @@
 // vertex is named as "mesh "NAME", vertex N", N counted from 0 in the mesh as Assimp holds it.
 #include "assimp_io.h"
 
+#include "json_reader.h"
+
 #include <assimp/GltfMaterial.h>
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
@@ -63,9 +65,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -90,33 +90,17 @@ std::string fmt(const Rgb &c) {
   return buf;
 }
 
-std::string read_bytes(const std::string &file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Assimp's glTF importer declines a .gltf or .glb file that it cannot parse, and then
 // Assimp only says "No suitable reader found". This finds the reason again. For a .gltf
 // it is a JSON syntax error, with its line and column. For a .glb it is a header that
 // does not match the file. If it finds nothing, it returns and Assimp's message stands.
 void explain_gltf(const std::string &file, const std::string &ext) {
-  const std::string bytes = read_bytes(file);
+  const std::string bytes = detail::read_text(file);
   if (ext == "gltf") {
-    try {
-      const nlohmann::json doc = nlohmann::json::parse(bytes);
-      if (!doc.is_object() || !doc.contains("asset"))
-        throw InputError(file, "", "not a glTF file: it has no \"asset\" (glTF 2.0 needs \"asset\": {\"version\": \"2.0\"})");
-    } catch (const nlohmann::json::parse_error &e) {
-      // "[json.exception.parse_error.101] parse error at line L, column C: what" -> what
-      const std::string msg = e.what();
-      const auto colon = msg.find(": ", msg.find("parse error"));
-      throw InputError(file, text_position(bytes, e.byte > 0 ? e.byte - 1 : 0),
-                       "malformed JSON: " + (colon == std::string::npos ? msg : msg.substr(colon + 2)));
-    } catch (const nlohmann::json::exception &) {
-      // e.g. a number too large for a double: Assimp's message stands
-    }
+    // A syntax error (or a number too large for a double) names its line and column.
+    const nlohmann::json doc = detail::parse_json(bytes, file);
+    if (!doc.is_object() || !doc.contains("asset"))
+      throw InputError(file, "", "not a glTF file: it has no \"asset\" (glTF 2.0 needs \"asset\": {\"version\": \"2.0\"})");
     return;
   }
   // Binary glTF: "glTF", version, total length (little-endian uint32 each), then chunks.

@@ -258,6 +258,12 @@ int resolve_material(Scene &scene, LoadContext &ctx, const std::string &name,
 
 }  // namespace
 
+bool bounds_area(const InputTriangle &t) {
+  const double l = std::max({(t.p[1] - t.p[0]).squaredNorm(), (t.p[2] - t.p[1]).squaredNorm(),
+                             (t.p[0] - t.p[2]).squaredNorm()});
+  return l > 0 && t.area_m2() > 1e-12 * l;
+}
+
 int resolve_surface(Scene &scene, const std::string &name, const std::string &file) {
   for (std::size_t i = 0; i < scene.surfaces.size(); ++i)
     if (scene.surfaces[i].name == name && scene.surfaces[i].file == file) return int(i);
@@ -277,11 +283,8 @@ void add_polygon(Scene &scene, std::vector<Vec3> poly, int surface, int material
   std::size_t kept = 0;
   for (const auto &t : triangulate_polygon(clean)) {
     InputTriangle tri{{clean[t[0]], clean[t[1]], clean[t[2]]}, surface, material};
-    const double l = std::max({(tri.p[1] - tri.p[0]).squaredNorm(), (tri.p[2] - tri.p[1]).squaredNorm(),
-                               (tri.p[0] - tri.p[2]).squaredNorm()});
-    const double a = 0.5 * (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]).norm();
-    if (!(a > 1e-12 * l) || !(l > 0)) continue;
-    scene.input_area_m2 += a;
+    if (!bounds_area(tri)) continue;
+    scene.input_area_m2 += tri.area_m2();
     scene.triangles.push_back(tri);
     ++kept;
   }
@@ -548,6 +551,12 @@ std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<Vec3> &pol
 
 void load_geometry(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
   const std::string ext = lower(req.path.extension().string());
+  // Options of one format, given to another: refused before the file is read.
+  if (req.apertures_closed && ext != ".hbjson")
+    throw InputError(req.scene_file, req.where + "/apertures", "\"apertures\" is for Honeybee models (.hbjson)");
+  if (req.emission_scale_lm_m2 && !assimp_format(ext))
+    throw InputError(req.scene_file, req.where + "/emission_scale_lm_m2",
+                     "\"emission_scale_lm_m2\" is for the formats read by Assimp (gltf, glb, fbx, dae, 3ds, stl, dxf)");
   if (ext == ".obj") {
     if (req.surface)
       throw InputError(req.scene_file, req.where + "/surface",
@@ -567,11 +576,6 @@ void load_geometry(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
                      "unsupported geometry format \"" + ext +
                          "\" (obj, ply, off, hbjson, gltf, glb, fbx, dae, 3ds, stl, dxf)");
   }
-  if (req.apertures_closed && ext != ".hbjson")
-    throw InputError(req.scene_file, req.where + "/apertures", "\"apertures\" is for Honeybee models (.hbjson)");
-  if (req.emission_scale_lm_m2 && !assimp_format(ext))
-    throw InputError(req.scene_file, req.where + "/emission_scale_lm_m2",
-                     "\"emission_scale_lm_m2\" is for the formats read by Assimp (gltf, glb, fbx, dae, 3ds, stl, dxf)");
 }
 
 bool bare_model_format(const std::string &lower_ext) {

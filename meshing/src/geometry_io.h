@@ -59,6 +59,9 @@ Vec3 format_up(const std::string &lower_ext);
 
 // What the readers share (geometry_io.cpp), for the other formats' readers.
 //
+// Whether a triangle bounds area: not a point, and not a sliver whose area is below 10⁻¹²
+// of its longest edge squared (collinear corners, to round-off). Others are degenerate.
+bool bounds_area(const InputTriangle &t);
 // The scene's surface `name` of `file`, created if new.
 int resolve_surface(Scene &scene, const std::string &name, const std::string &file);
 // Adds one polygon (scene-space corners, counter-clockwise seen from its front),

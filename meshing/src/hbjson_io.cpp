@@ -106,6 +106,16 @@ private:
     for (std::size_t i = 0; i < n.size(); ++i) out.push_back(point(n.at(i)));
     return out;
   }
+  // A Face3D: its boundary, and its holes if any.
+  std::vector<Vec3> face3d(const JsonNode &geo, std::vector<std::vector<Vec3>> *holes) const {
+    auto outer = ring(geo.at("boundary"));
+    if (member(geo.raw(), "holes")) {
+      const JsonNode hs = geo.at("holes");
+      if (!hs.is_array()) hs.fail("expected an array of holes");
+      for (std::size_t i = 0; i < hs.size(); ++i) holes->push_back(ring(hs.at(i)));
+    }
+    return outer;
+  }
   void warn_once(const std::string &key, const std::string &msg) {
     if (warned_.insert(key).second) scene_.warnings.push_back(file_ + ": " + msg);
   }
@@ -208,11 +218,8 @@ void Reader::shades_of(const JsonNode &obj, const nlohmann::json *room) {
 }
 
 void Reader::shade(const JsonNode &sh, const nlohmann::json *room, bool indoor) {
-  const JsonNode geo = sh.at("geometry");
-  const auto outer = ring(geo.at("boundary"));
   std::vector<std::vector<Vec3>> holes;
-  if (member(geo.raw(), "holes"))
-    for (std::size_t i = 0; i < geo.at("holes").size(); ++i) holes.push_back(ring(geo.at("holes").at(i)));
+  const auto outer = face3d(sh.at("geometry"), &holes);
   const int mat = room ? material(sh, room, "shade_set", indoor ? "interior_modifier" : "exterior_modifier",
                                   indoor ? "generic_interior_shade_0.50" : "generic_exterior_shade_0.35")
                        : material(sh, nullptr, nullptr, nullptr, "generic_context_0.20");
@@ -248,11 +255,8 @@ void Reader::face(const JsonNode &f, const nlohmann::json *room, bool in_room) {
   const std::string fallback = std::string("generic_") +
                                (type == "Floor" ? "floor_0.20" : type == "RoofCeiling" ? "ceiling_0.80" : "wall_0.50");
   const int mat = material(f, room, subset, bc == "Outdoors" ? "exterior_modifier" : "interior_modifier", fallback);
-  const JsonNode geo = f.at("geometry");
-  const auto outer = ring(geo.at("boundary"));
   std::vector<std::vector<Vec3>> holes;
-  if (member(geo.raw(), "holes"))
-    for (std::size_t i = 0; i < geo.at("holes").size(); ++i) holes.push_back(ring(geo.at("holes").at(i)));
+  const auto outer = face3d(f.at("geometry"), &holes);
   if (member(f.raw(), "apertures")) {
     const JsonNode aps = f.at("apertures");
     for (std::size_t i = 0; i < aps.size(); ++i) {

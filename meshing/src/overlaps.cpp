@@ -100,14 +100,11 @@ std::size_t weld_corners(Scene &scene, double tol_m) {
   kept.reserve(scene.triangles.size());
   scene.input_area_m2 = 0;
   for (const auto &t : scene.triangles) {
-    const double l2 = std::max({(t.p[1] - t.p[0]).squaredNorm(), (t.p[2] - t.p[1]).squaredNorm(),
-                                (t.p[0] - t.p[2]).squaredNorm()});
-    const double a = 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
-    if (!(a > 1e-12 * l2) || !(l2 > 0)) {
+    if (!bounds_area(t)) {
       ++scene.dropped_degenerate;
       continue;
     }
-    scene.input_area_m2 += a;
+    scene.input_area_m2 += t.area_m2();
     kept.push_back(t);
   }
   scene.triangles = std::move(kept);
@@ -135,8 +132,8 @@ std::size_t cut_coplanar_overlaps(Scene &scene, double tol_m) {
     if (g1 - g0 > 1) {
       const auto &t0 = scene.triangles[std::size_t(keyed[g0].second)];
       const Vec3 nn = (t0.p[1] - t0.p[0]).cross(t0.p[2] - t0.p[0]).normalized();
-      const Vec3 a = (std::abs(nn.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(nn).normalized();
-      const Vec3 b = nn.cross(a);
+      Vec3 a, b;
+      plane_axes(nn, &a, &b);
       const Vec3 o = t0.p[0];
       struct Flat {
         int tri;
@@ -185,12 +182,12 @@ std::size_t cut_coplanar_overlaps(Scene &scene, double tol_m) {
       for (const auto &tri : triangulate_polygon(piece)) {
         InputTriangle c{{piece[std::size_t(tri[0])], piece[std::size_t(tri[1])], piece[std::size_t(tri[2])]},
                         t.surface, t.material};
-        if (0.5 * (c.p[1] - c.p[0]).cross(c.p[2] - c.p[0]).norm() > tol_m * tol_m) out.push_back(c);
+        if (c.area_m2() > tol_m * tol_m) out.push_back(c);
       }
   }
   scene.triangles = std::move(out);
   scene.input_area_m2 = 0;
-  for (const auto &t : scene.triangles) scene.input_area_m2 += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
+  for (const auto &t : scene.triangles) scene.input_area_m2 += t.area_m2();
   return cutters.size();
 }
 

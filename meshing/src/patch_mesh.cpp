@@ -361,9 +361,8 @@ double estimate_patches(const Scene &scene) {
   constexpr double kMeanPatchShare = 0.5;
   double n = 0;
   for (const InputTriangle &t : scene.triangles) {
-    const double a_m2 = 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
     const double e_m = target_edge_m(scene, t);
-    n += std::max(1.0, a_m2 / (kMeanPatchShare * std::sqrt(3.0) / 4 * e_m * e_m));
+    n += std::max(1.0, t.area_m2() / (kMeanPatchShare * std::sqrt(3.0) / 4 * e_m * e_m));
   }
   return n;
 }

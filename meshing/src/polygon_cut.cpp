@@ -148,6 +148,11 @@ std::vector<std::vector<P2>> subtract_2d(std::vector<std::vector<P2>> rings, dou
 
 }  // namespace
 
+void plane_axes(const Vec3 &n, Vec3 *a, Vec3 *b) {
+  *a = (std::abs(n.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(n).normalized();
+  *b = n.cross(*a);
+}
+
 Vec3 newell_normal(const std::vector<Vec3> &poly) {
   Vec3 n(0, 0, 0);
   for (std::size_t i = 0; i < poly.size(); ++i) {
@@ -164,9 +169,8 @@ std::vector<std::vector<Vec3>> cut_holes(const std::vector<Vec3> &outer, const s
   const Vec3 n2 = newell_normal(outer);
   if (holes.empty() || !(n2.norm() > 0)) return {outer};
   const Vec3 n = n2.normalized();
-  // In-plane axes a, b with a × b = n, so that counter-clockwise in (a, b) faces along n.
-  const Vec3 a = (std::abs(n.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(n).normalized();
-  const Vec3 b = n.cross(a);
+  Vec3 a, b;
+  plane_axes(n, &a, &b);
   // Coordinates relative to the outline's first corner keep their precision far from the origin.
   const Vec3 o = outer[0];
   auto flat = [&](const std::vector<Vec3> &poly) {

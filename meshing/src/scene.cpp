@@ -233,7 +233,7 @@ void finish_scene(Scene &scene) {
                                "twice) and were cut: the later face wins");
   }
   std::vector<double> area(scene.materials.size(), 0.0);
-  for (const auto &t : scene.triangles) area[t.material] += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
+  for (const auto &t : scene.triangles) area[t.material] += t.area_m2();
   for (std::size_t i = 0; i < scene.materials.size(); ++i) {
     Material &m = scene.materials[i];
     if (m.emission_flux_lm) {

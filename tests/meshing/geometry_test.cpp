@@ -92,23 +92,17 @@ TEST(PatchEstimate, AbsurdSizesFailFast) {
   EXPECT_LT(lw::estimate_patches(s), 1e9);
 }
 
-std::map<std::string, double> area_by_surface(const lw::Scene &s) {
-  std::map<std::string, double> a;
-  for (const auto &t : s.triangles) a[s.surfaces[t.surface].name] += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
-  return a;
-}
-
 // A 4 × 3 m wall in z = 0 facing +z and a 1 × 1 m window drawn on it, in that order or the other.
 TEST(MessyGeometry, CoplanarOverlapsTheLaterFaceWins) {
   TempDir dir;
   dir.write("m.mtl", "newmtl wall\nKd 0.5\nnewmtl glass\nKd 0.1\n");
   const std::string wall = "g wall\nusemtl wall\nf 1 2 3 4\n", window = "g window\nusemtl glass\nf 5 6 7 8\n";
   const std::string v = "mtllib m.mtl\nv 0 0 0\nv 4 0 0\nv 4 3 0\nv 0 3 0\nv 1.5 1 0\nv 2.5 1 0\nv 2.5 2 0\nv 1.5 2 0\n";
-  const auto later_window = area_by_surface(lw::load_scene(dir.write("a.obj", v + wall + window)));
+  const auto later_window = lwtest::input_area_by_surface(lw::load_scene(dir.write("a.obj", v + wall + window)));
   EXPECT_NEAR(later_window.at("wall"), 11, 1e-9);
   EXPECT_NEAR(later_window.at("window"), 1, 1e-9);
   const lw::Scene s = lw::load_scene(dir.write("b.obj", v + window + wall));
-  const auto later_wall = area_by_surface(s);
+  const auto later_wall = lwtest::input_area_by_surface(s);
   EXPECT_NEAR(later_wall.at("wall"), 12, 1e-9);
   EXPECT_EQ(later_wall.count("window"), 0u);  // wholly under the later wall
   EXPECT_NEAR(s.input_area_m2, 12, 1e-9);
@@ -123,7 +117,7 @@ TEST(MessyGeometry, DuplicateFacesCountOnceAndBackToBackFacesStay) {
   // Drawn twice (once from another corner), then once back to back, then a zero-area face.
   const lw::Scene s =
       lw::load_scene(dir.write("d.obj", v + "g a\nf 1 2 3 4\ng b\nf 2 3 4 1\ng c\nf 4 3 2 1\ng z\nf 1 2 2\n"));
-  const auto a = area_by_surface(s);
+  const auto a = lwtest::input_area_by_surface(s);
   EXPECT_EQ(a.count("a"), 0u);  // the later copy wins
   EXPECT_NEAR(a.at("b"), 1, 1e-12);
   EXPECT_NEAR(a.at("c"), 1, 1e-12);  // the other side

@@ -21,7 +21,6 @@ namespace fs = std::filesystem;
 
 const fs::path kModels = fs::path(LIGHTWELL_SOURCE_DIR) / "tests" / "models";
 
-double area(const lw::InputTriangle &t) { return 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm(); }
 Vec3 normal(const lw::InputTriangle &t) { return (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).normalized(); }
 Vec3 centroid(const lw::InputTriangle &t) { return (t.p[0] + t.p[1] + t.p[2]) / 3; }
 
@@ -63,19 +62,13 @@ json box_model(double unit, const std::string &units) {
           {"rooms", json::array({{{"type", "Room"}, {"identifier", "room"}, {"faces", faces}}})}};
 }
 
-std::map<std::string, double> area_by_surface(const lw::Scene &s) {
-  std::map<std::string, double> a;
-  for (const auto &t : s.triangles) a[s.surfaces[t.surface].name] += area(t);
-  return a;
-}
-
 TEST(Honeybee, RoomFacesPointInAndOpeningsAreCut) {
   TempDir dir;
   const auto path = dir.write("box.hbjson", box_model(1000, "Millimeters").dump());
   const lw::Scene s = lw::load_scene(path);
   EXPECT_EQ(s.up, Vec3::UnitZ());  // a bare Honeybee model is z-up
   EXPECT_EQ(s.name, "box");
-  const auto a = area_by_surface(s);
+  const auto a = lwtest::input_area_by_surface(s);
   EXPECT_NEAR(a.at("floor"), 12, 1e-9);
   EXPECT_NEAR(a.at("ceiling"), 12, 1e-9);
   EXPECT_NEAR(a.at("south"), 4 * 2.7 - 1, 1e-9);  // the window is cut out and open
@@ -121,7 +114,7 @@ TEST(Honeybee, UnitsAreMetresAndTheTransformApplies) {
   double a_m = 0, a_ft = 0, x_ft = 1e9;
   for (const auto &t : s.triangles) {
     const bool ft = s.surfaces[t.surface].file.find("ft.hbjson") != std::string::npos;
-    (ft ? a_ft : a_m) += area(t);
+    (ft ? a_ft : a_m) += t.area_m2();
     if (ft) x_ft = std::min({x_ft, t.p[0].x(), t.p[1].x(), t.p[2].x()});
   }
   EXPECT_NEAR(a_ft, a_m, 1e-9 * a_m);
@@ -133,7 +126,7 @@ TEST(Honeybee, ClosedAperturesStayInTheirWalls) {
   TempDir dir;
   dir.write("box.hbjson", box_model(1, "Meters").dump());
   const auto p = dir.write("scene.json", R"({"up": "z", "geometry": [{"file": "box.hbjson", "apertures": "closed"}]})");
-  const auto a = area_by_surface(lw::load_scene(p));
+  const auto a = lwtest::input_area_by_surface(lw::load_scene(p));
   EXPECT_NEAR(a.at("south"), 4 * 2.7, 1e-9);
   EXPECT_NEAR(a.at("door"), 0.9 * 2.1, 1e-9);  // opaque doors are always their own faces
 }

@@ -28,6 +28,17 @@ namespace fs = std::filesystem;
 
 const fs::path kModels = fs::path(LIGHTWELL_SOURCE_DIR) / "tests" / "models";
 
+// Per surface name: (∫ B dA in lm, A in m²) of the photometric radiosity Y(B).
+std::map<std::string, std::pair<double, double>> per_surface_radiosity(const test::Solved &r) {
+  std::map<std::string, std::pair<double, double>> by;
+  for (std::size_t i = 0; i < r.mesh.size(); ++i) {
+    auto &[flux, area] = by[r.scene.surfaces[r.mesh[i].surface].name];
+    flux += luminance_y(r.sol.radiosity[i]) * r.mesh[i].area_m2;
+    area += r.mesh[i].area_m2;
+  }
+  return by;
+}
+
 // A room as the test sees it, from the model's own JSON (z up, metres).
 struct Room {
   std::string id;
@@ -202,9 +213,6 @@ TEST(HoneybeeSolve, AirBoundariesPassLight) {
     }
 }
 
-}  // namespace
-
-namespace {
 
 // glTF, GLB and COLLADA copies of one room (tests/meshing/assimp, make_fixtures.py: nested
 // node transforms; the DAE in centimetres and z up) solve like the equivalent OBJ: the same
@@ -218,13 +226,7 @@ TEST(ImportedModels, SolveLikeTheEquivalentObj) {
     if (file != "box.obj") scene["geometry"][0]["emission_scale_lm_m2"] = 100;
     const Scene s = load_scene(tmp.write("scene.json", scene.dump()));
     test::Solved r = test::solve(s, test::settings(SolveMethod::GaussSeidel, 1e-8));
-    std::map<std::string, std::pair<double, double>> by_surface;  // name -> (∫B dA, A)
-    for (std::size_t i = 0; i < r.mesh.size(); ++i) {
-      auto &[flux, area] = by_surface[r.scene.surfaces[r.mesh[i].surface].name];
-      flux += luminance_y(r.sol.radiosity[i]) * r.mesh[i].area_m2;
-      area += r.mesh[i].area_m2;
-    }
-    return by_surface;
+    return per_surface_radiosity(r);
   };
   const auto want = solve_file("box.obj");
   ASSERT_EQ(want.size(), 2u);
@@ -241,9 +243,6 @@ TEST(ImportedModels, SolveLikeTheEquivalentObj) {
   }
 }
 
-}  // namespace
-
-namespace {
 
 // The Cornell Box moved 10⁵–10⁶ m out, as georeferenced models sit: the same radiosity per
 // surface as at the origin (Embree's floats are relative to the scene's centre), within the
@@ -256,13 +255,7 @@ TEST(MessyGeometry, FarFromTheOriginSolvesLikeAtTheOrigin) {
       for (auto &p : t.p) p += offset_m;
     s.meshing.max_edge_m = 0.1;
     test::Solved r = test::solve(s, test::settings(SolveMethod::GaussSeidel, 1e-8));
-    std::map<std::string, std::pair<double, double>> by;
-    for (std::size_t i = 0; i < r.mesh.size(); ++i) {
-      auto &[flux, area] = by[r.scene.surfaces[r.mesh[i].surface].name];
-      flux += luminance_y(r.sol.radiosity[i]) * r.mesh[i].area_m2;
-      area += r.mesh[i].area_m2;
-    }
-    return by;
+    return per_surface_radiosity(r);
   };
   const auto here = per_surface(Vec3::Zero()), far = per_surface(Vec3(523456.7, 31.4, 1234567.8));
   ASSERT_EQ(here.size(), far.size());
@@ -272,9 +265,6 @@ TEST(MessyGeometry, FarFromTheOriginSolvesLikeAtTheOrigin) {
   }
 }
 
-}  // namespace
-
-namespace {
 
 // A closed 4 × 3 × 2.5 m room lit inside, whose south wall (y = 0) stands 2 mm above the floor,
 // as a modelling slip leaves it: light leaves through the crack and reaches a point outside,

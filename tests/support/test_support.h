@@ -113,7 +113,7 @@ inline std::map<std::string, double> area_by_surface(const lw::Scene &scene, con
 inline std::map<std::string, double> input_area_by_surface(const lw::Scene &scene) {
   std::map<std::string, double> a;
   for (const auto &t : scene.triangles)
-    a[scene.surfaces[t.surface].name] += 0.5 * (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).norm();
+    a[scene.surfaces[t.surface].name] += t.area_m2();
   return a;
 }
 

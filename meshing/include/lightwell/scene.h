@@ -60,6 +60,8 @@ struct InputTriangle {
   Vec3 p[3];
   int surface = -1;   // index into Scene::surfaces
   int material = -1;  // index into Scene::materials
+
+  double area_m2() const { return 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm(); }
 };
 
 struct Surface {
