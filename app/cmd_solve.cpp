@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "solve_job.h"
 
+#include "lightwell/annual.h"
 #include "lightwell/daylight.h"
 #include "lightwell/progress.h"
 #include "lightwell/radiosity.h"
@@ -311,14 +312,53 @@ struct SolveOptions {
   int rays = 0;
   long long seed = -1;
   bool ambient = false;
-  // lightwell daylight: the sky to solve under.
-  std::string sky;
+  // lightwell daylight: the sky to solve under, or a year of weather.
+  std::string sky, epw;
   double sky_lx = 0, ground = -1;
 };
+
+// lightwell daylight --epw: the year of the weather file at every grid.
+int run_annual(const SolveOptions &o, Scene scene) {
+  if (!o.sky.empty()) throw InputError("command line", "--epw", "give --sky or --epw, not both");
+  if (o.sky_lx > 0) throw InputError("command line", "--sky-lx", "the weather file gives each hour's illuminance");
+  if (scene.grids.empty()) throw InputError(o.scene, "grids", "annual daylight needs grids: the scene has none");
+  const Weather weather = read_epw(o.epw);
+  const auto [lights, emitters] = switch_off_electric_light(scene);
+  if (lights || emitters)
+    std::printf("daylight   electric light off: %zu lights, %zu emissive materials\n", lights, emitters);
+  if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
+  SolveSettings st;
+  apply_scene_solver_settings(scene, st);
+  if (o.tolerance > 0) st.tolerance = o.tolerance;
+  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
+  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
+  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
+  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
+  AnnualSettings an;
+  if (scene.sky) an.ground_reflectance = scene.sky->ground_reflectance, an.north_deg = scene.sky->north_deg;
+  if (o.ground >= 0) an.ground_reflectance = o.ground;
+  const PatchMesh mesh = mesh_scene(scene);
+  const RayEngine rays(mesh, scene.materials);
+  std::printf("scene      %s: %zu patches\n", scene.name.c_str(), mesh.size());
+  std::printf("weather    %s, %s: %.2f°, %.2f°, UTC%+.1f h, %zu hours\n", weather.city.c_str(), weather.country.c_str(),
+              weather.latitude_deg, weather.longitude_deg, weather.utc_offset_h, weather.hours.size());
+  const AnnualResult r = annual_daylight(scene, mesh, rays, weather, st, an);
+  write_annual(r, scene.name, an, o.outdir);
+  std::printf("annual     %zu sky and %zu sun right-hand sides through one hierarchy (%zu leaves), %zu occupied hours\n",
+              r.stats.sky_patches, r.stats.sun_patches, r.reference.hierarchy_stats.leaves, r.stats.occupied_hours);
+  for (const AnnualGrid &g : r.grids)
+    std::printf("grid       %s: sDA(%.0f lx, %.0f %%) %.1f %%, ASE(%.0f lx, %.0f h) %.1f %%, mean DA %.1f %%\n",
+                g.name.c_str(), an.da_threshold_lx, 100 * an.sda_time_fraction, 100 * g.sda, an.ase_threshold_lx,
+                an.ase_hours, 100 * g.ase, 100 * g.mean_da);
+  std::printf("wrote      %s/{report.json, annual/{summary.csv, <grid>.npy, <grid>_points.csv, <grid>.vtp, <grid>_da.svg}}\n",
+              o.outdir.c_str());
+  return 0;
+}
 
 int run_solve(const SolveOptions &o, bool daylight) {
   Scene scene = load_scene(o.scene);
   for (const auto &w : scene.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
+  if (daylight && !o.epw.empty()) return run_annual(o, scene);
   if (daylight) {
     // The scene's own sky (its sun, north and ground) unless the options replace a part.
     Sky sky = scene.sky.value_or(Sky{});
@@ -330,16 +370,9 @@ int run_solve(const SolveOptions &o, bool daylight) {
     if (o.ground >= 0) sky.ground_reflectance = o.ground;
     scene.sky = sky;
     // Daylight alone: the electric light is off.
-    std::size_t emitters = 0;
-    for (Material &m : scene.materials)
-      if (m.emissive()) {
-        ++emitters;
-        m.emission_lm_m2 = Rgb::Zero();
-        m.emission_flux_lm.reset();
-      }
-    if (!scene.lights.empty() || emitters)
-      std::printf("daylight   electric light off: %zu lights, %zu emissive materials\n", scene.lights.size(), emitters);
-    scene.lights.clear();
+    const auto [lights, emitters] = switch_off_electric_light(scene);
+    if (lights || emitters)
+      std::printf("daylight   electric light off: %zu lights, %zu emissive materials\n", lights, emitters);
     if (scene.grids.empty()) std::fprintf(stderr, "lightwell: warning: the scene has no grids: no daylight factors\n");
   }
   if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
@@ -425,7 +458,7 @@ Action add_solve_command(CLI::App &app) {
 Action add_daylight_command(CLI::App &app) {
   auto o = std::make_shared<SolveOptions>();
   CLI::App *cmd = app.add_subcommand(
-      "daylight", "Solve a scene under a sky (its own, or --sky's) and write the solution and daylight factors to OUTDIR");
+      "daylight", "Solve a scene under a sky (its own, or --sky's) and write the solution and daylight factors to OUTDIR; with --epw, a year of climate-based daylight");
   add_solve_options(cmd, o.get());
   cmd->add_option("--sky", o->sky,
                   "overcast (CIE 1, the default), uniform, clear, clear-turbid, moon-spencer or cie-1 ... cie-15; "
@@ -434,6 +467,9 @@ Action add_daylight_command(CLI::App &app) {
       ->check(CLI::Range(1e-6, 2e5));
   cmd->add_option("--ground", o->ground, "Reflectance of the ground beyond the scene (default: scene's or 0.2)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--epw", o->epw,
+                  "A year of weather (EnergyPlus .epw): hourly illuminance at every grid point under its Perez skies, "
+                  "daylight autonomy, sDA and ASE (IES LM-83), by daylight coefficients");
   return [o] { return run_solve(*o, true); };
 }
 

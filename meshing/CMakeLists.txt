@@ -4,6 +4,9 @@ add_library(lightwell_meshing
   src/scene_lights.cpp
   src/scene_sky.cpp
   src/sky.cpp
+  src/sky_patches.cpp
+  src/perez.cpp
+  src/weather.cpp
   src/photometry.cpp
   src/photometry_ies.cpp
   src/photometry_ldt.cpp

@@ -7,7 +7,9 @@ target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/l
 target_include_directories(lightwell_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_solver
   PUBLIC lightwell::meshing
-  PRIVATE embree TBB::tbb lightwell_warnings)
+  PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json lightwell_warnings)
+# Annual daylight: daylight coefficients through the hierarchy, and their outputs.
+target_sources(lightwell_solver PRIVATE src/annual.cpp src/annual_io.cpp)
 # Form factors: the ray engine (Embree) and the estimators over it.
 target_sources(lightwell_solver PRIVATE src/ray_engine.cpp src/form_factors.cpp src/occluders.cpp)
 # Hierarchical radiosity: the hierarchy, its links and their oracle, the solve, light through

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace lw {
 
@@ -16,6 +18,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
+const double kPerezHorizonCos = std::sin(6 * kDeg);
 
 // CIE S 011/E:2003, table 1: gradation (a, b) and indicatrix (c, d, e) of the 15 skies.
 const CieSkyType kCie[15] = {
@@ -150,6 +153,11 @@ bool set_sky_type(Sky &sky, const std::string &name, std::string *why) {
 
 std::string Sky::name() const {
   if (model == Model::MoonSpencer) return "Moon-Spencer overcast";
+  if (model == Model::Perez) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "Perez all-weather (clearness %.3g, brightness %.3g)", perez_epsilon, perez_delta);
+    return buf;
+  }
   const CieSkyType &t = cie_sky_type(cie_type);
   return "CIE type " + std::to_string(cie_type) + " (" + t.description + ")";
 }
@@ -171,18 +179,38 @@ SkyDistribution::SkyDistribution(const Sky &sky, const Vec3 &up) : sky_(sky), up
   }
   if (sky.model == Sky::Model::Cie && cie_.needs_sun() && !sky.sun)
     throw std::invalid_argument("CIE sky type " + std::to_string(sky.cie_type) + " needs the sun's position");
+  if (sky.model == Sky::Model::Perez) {
+    if (!sky.sun) throw std::invalid_argument("the Perez sky needs the sun's position");
+    if (!(sky.perez_epsilon >= 1 && sky.perez_epsilon <= 12.01) || !(sky.perez_delta >= 0 && sky.perez_delta < 10))
+      throw std::invalid_argument("Perez sky: clearness must be 1…12 and brightness 0…10");
+    // The model describes the sky of a sun above the horizon: at twilight (its air mass of 36
+    // gives a large Δ) its parameters can make the sky negative nearly everywhere. Twilight's
+    // diffuse light is taken as uniform.
+    if (sky.sun->altitude_deg > 0) perez_ = perez_parameters(sky.perez_epsilon, sky.perez_delta, sun_zenith_rad_);
+  }
   // L_z from the horizontal illuminance: E_h = L_z ∫ (L/L_z) cos Z dω, by the midpoint rule on
-  // a 360 × 720 grid in (Z, azimuth) (its error is below 10⁻⁵ for the smooth CIE skies).
-  const int nz = 360, na = 720;
+  // a grid in (Z, azimuth): 360 × 720 for the smooth CIE skies (error below 10⁻⁵), 90 × 360
+  // for the Perez sky of each hour of a year (below 10⁻⁴ for ε ≤ 12; daylight_test.cpp).
+  const bool perez = sky.model == Sky::Model::Perez;
+  const int nz = perez ? 90 : 360, na = perez ? 360 : 720;
+  std::vector<Vec3> ring(static_cast<std::size_t>(na));  // the horizontal directions of the azimuths
+  for (int k = 0; k < na; ++k) {
+    const double az = (k + 0.5) * 2 * kPi / na;
+    ring[std::size_t(k)] = std::cos(az) * north_ + std::sin(az) * east_;
+  }
   double integral = 0;
   for (int i = 0; i < nz; ++i) {
     const double z = (i + 0.5) * (kPi / 2) / nz;
     const double w = std::sin(z) * std::cos(z) * (kPi / 2 / nz) * (2 * kPi / na);
-    for (int k = 0; k < na; ++k) {
-      const double az = (k + 0.5) * 2 * kPi / na;
-      const Vec3 d = std::sin(z) * (std::cos(az) * north_ + std::sin(az) * east_) + std::cos(z) * up_;
-      integral += w * relative(d);
-    }
+    double row = 0;
+    for (int k = 0; k < na; ++k) row += relative(std::sin(z) * ring[std::size_t(k)] + std::cos(z) * up_);
+    integral += w * row;
+  }
+  if (perez && !(integral > 1e-9)) {
+    // A Perez sky that is nowhere positive (a twilight hour's parameters can make it so):
+    // uniform instead, as Radiance's gendaymtx makes it.
+    perez_ = PerezParameters{};
+    integral = kPi;
   }
   zenith_cd_m2_ = integral > 0 ? sky.diffuse_horizontal_lx / integral : 0.0;
   const bool sun_up = sky.sun && sky.sun->altitude_deg > 0;
@@ -200,9 +228,16 @@ double SkyDistribution::relative(const Vec3 &dir) const {
   const double cz = dir.dot(up_);
   if (cz <= 0) return 0.0;
   if (sky_.model == Sky::Model::MoonSpencer) return (1 + 2 * cz) / 3;
-  const double z = std::acos(std::min(1.0, cz));
-  const double chi = std::acos(std::clamp(dir.dot(sun_dir_), -1.0, 1.0));
-  return cie_relative_luminance(cie_, z, chi, sun_zenith_rad_);
+  const double c = std::clamp(dir.dot(sun_dir_), -1.0, 1.0), chi = std::acos(c);
+  // Perez: where b > 0 (bright hours of the overcast bin, twilight) the gradation would grow
+  // without bound towards the horizon: below 6° altitude (the lowest patch centres of
+  // Radiance's gendaymtx) it keeps its value there. Negative where the model overshoots: none.
+  if (sky_.model == Sky::Model::Perez) {
+    const PerezParameters &p = perez_;
+    const double czg = p.b > 0 ? std::max(cz, kPerezHorizonCos) : std::max(cz, 0.01);
+    return std::max(0.0, (1 + p.a * std::exp(p.b / czg)) * (1 + p.c * std::exp(p.d * chi) + p.e * c * c));
+  }
+  return cie_relative_luminance(cie_, std::acos(std::min(1.0, cz)), chi, sun_zenith_rad_);
 }
 
 double SkyDistribution::luminance_cd_m2(const Vec3 &dir) const {

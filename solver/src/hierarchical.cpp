@@ -72,8 +72,8 @@ void append(RefineOutput &out, RefineOutput &&more) {
 class Solver {
 public:
   Solver(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays, const SolveSettings &st,
-         RadiositySolution &sol)
-      : scene_(scene), mesh_(mesh), rays_(rays), st_(st), sol_(sol) {}
+         RadiositySolution &sol, const ManyRhs *many)
+      : scene_(scene), mesh_(mesh), rays_(rays), st_(st), sol_(sol), many_(many) {}
 
   void run();
 
@@ -97,12 +97,16 @@ private:
     return double(links) * (sizeof(Link) + 2 * sizeof(std::uint32_t)) + double(pool) * sizeof(float);
   }
   void finish(bool converged);
+  void store_groups();           // hs_'s group radiosities from leaf_b_
+  void solve_many(const ManyRhs &m);
 
   const Scene &scene_;
   const PatchMesh &mesh_;
   const RayEngine &rays_;
   const SolveSettings &st_;
   RadiositySolution &sol_;
+  const ManyRhs *many_;
+  bool quiet_ = false;  // no progress line (the many right-hand sides show their own)
   std::shared_ptr<HierarchicalSolve> hs_;
   Hierarchy *h_ = nullptr;
   PatchDirect direct_;
@@ -341,7 +345,7 @@ bool Solver::solve(double tolerance) {
     for (std::size_t i = 0; i < n; ++i) r[i] = w[i] * tmp[i] - y[i], p[i] = r[i];
     Rgb rr = reduce(n, [&](std::size_t i) { return Rgb(r[i] * r[i]); });
     double res = relative(r);
-    if (!progress) progress = std::make_unique<ConvergenceProgress>("solve (hierarchical)", res, tolerance);
+    if (!progress && !quiet_) progress = std::make_unique<ConvergenceProgress>("solve (hierarchical)", res, tolerance);
     while (res > tolerance && it < max_it) {
       for (std::size_t i = 0; i < n; ++i) tmp[i] = s[i] * p[i];
       apply(tmp, ap);
@@ -362,7 +366,7 @@ bool Solver::solve(double tolerance) {
       for (std::size_t i = 0; i < n; ++i) p[i] = r[i] + beta * p[i];
       res = relative(r);
       ++it;
-      progress->update(res);
+      if (progress) progress->update(res);
     }
     // The true residual of B = E' + (R/D)^½ y: the recursion's residual drifts in round-off.
     radiosity(y, bvec);
@@ -554,20 +558,15 @@ void Solver::finish(bool converged) {
   const std::size_t ng = h_->group_count();
   hs_->group_e.resize(ng);
   hs_->group_e1.resize(ng);
-  hs_->group_b.resize(ng);
-  hs_->group_b1.resize(ng);
   transport_->pull(e);
   for (std::uint32_t g = 0; g < ng; ++g) {
     hs_->group_e[g] = transport_->flux(g) / h_->group(g).area_m2;
     hs_->group_e1[g] = transport_->moment(g);
   }
-  transport_->pull(leaf_b_);
-  for (std::uint32_t g = 0; g < ng; ++g) {
-    hs_->group_b[g] = transport_->flux(g) / h_->group(g).area_m2;
-    hs_->group_b1[g] = transport_->moment(g);
-  }
+  store_groups();
   hs_->form_factors = st_.form_factors;
   hs_->link_tolerance = tau_;
+  hs_->leaf_nodes = leaves_;
 
   // The leaves as patches: the input mesh itself where nothing split.
   std::vector<std::uint32_t> face_leaf;
@@ -648,6 +647,7 @@ void Solver::finish(bool converged) {
   sol_.converged = converged;
   sol_.rays = rays_cast_ + refine_stats_.rays;
   sol_.hierarchy = hs_;
+  if (many_ && converged) solve_many(*many_);
   // The links are not needed past the solve; the hierarchy and its radiosities are.
   transport_.reset();
   std::vector<Link>().swap(links_);
@@ -662,11 +662,60 @@ void Solver::finish(bool converged) {
 }
 
 
+void Solver::store_groups() {
+  const std::size_t ng = h_->group_count();
+  hs_->group_b.resize(ng);
+  hs_->group_b1.resize(ng);
+  transport_->pull(leaf_b_);
+  for (std::uint32_t g = 0; g < ng; ++g) {
+    hs_->group_b[g] = transport_->flux(g) / h_->group(g).area_m2;
+    hs_->group_b1[g] = transport_->moment(g);
+  }
+}
+
+// The same links, other sources: each right-hand side's direct light at the leaves replaces
+// the scene's, and the system is solved again from zero (so each solution is the same whatever
+// came before). The scene's own solution is put back after.
+void Solver::solve_many(const ManyRhs &m) {
+  if (m.ready) m.ready(*hs_);
+  const std::size_t n = leaves_.size();
+  std::vector<Rgb> direct(n), node_h(n);
+  for (std::size_t i = 0; i < n; ++i) direct[i] = direct_lx_[leaves_[i]], node_h[i] = node_h_[leaves_[i]];
+  const std::vector<Rgb> leaf_b = leaf_b_, leaf_h = leaf_h_;
+  const double residual = sol_.residual;
+  const int iterations = sol_.iterations;
+  quiet_ = true;
+  std::vector<double> lx(n);
+  for (std::size_t r = 0; r < m.count; ++r) {
+    std::fill(lx.begin(), lx.end(), 0.0);
+    m.direct(r, lx);
+    for (std::size_t i = 0; i < n; ++i) {
+      direct_lx_[leaves_[i]] = Rgb::Constant(lx[i]);
+      node_h_[leaves_[i]] = Rgb::Zero();
+    }
+    if (!solve(m.tolerance)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "right-hand side %zu did not converge: residual %.3g, tolerance %.3g", r,
+                    sol_.residual, m.tolerance);
+      throw std::runtime_error(buf);
+    }
+    store_groups();
+    m.done(r, *hs_);
+  }
+  quiet_ = false;
+  for (std::size_t i = 0; i < n; ++i) direct_lx_[leaves_[i]] = direct[i], node_h_[leaves_[i]] = node_h[i];
+  leaf_b_ = leaf_b;
+  leaf_h_ = leaf_h;
+  store_groups();
+  sol_.residual = residual;
+  sol_.iterations = iterations;
+}
+
 }  // namespace
 
 void solve_hierarchical(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays, const SolveSettings &st,
-                        RadiositySolution &sol) {
-  Solver(scene, mesh, rays, st, sol).run();
+                        RadiositySolution &sol, const ManyRhs *many) {
+  Solver(scene, mesh, rays, st, sol, many).run();
 }
 
 }  // namespace lw

@@ -8,6 +8,7 @@
 
 #include "lightwell/radiosity.h"
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -24,6 +25,29 @@ struct HierarchicalSolve {
   std::vector<double> row_sum;    // per face of the solution's patches: Σ_j F_ij over the links
   double link_tolerance = 0;
   FormFactorSettings form_factors;
+  std::vector<std::uint32_t> leaf_nodes;  // the leaves' node ids, in the order of ManyRhs's vectors
+};
+
+// Many right-hand sides through one hierarchy (annual daylight coefficients). After the solve
+// of the scene itself, `ready` sees the hierarchy with the scene's radiosities (to record
+// grids' gathers); then, for r = 0 … count − 1, `direct` gives each leaf's direct illuminance
+// (lx, white; leaves as in HierarchicalSolve::leaf_nodes, the vector zeroed), the system is
+// solved again on the same links to `tolerance`, and `done` reads that solution's group
+// radiosities (hs.group_b, group_b1). The solution returned is the scene's own.
+struct ManyRhs {
+  std::size_t count = 0;
+  double tolerance = 1e-4;
+  std::function<void(const HierarchicalSolve &hs)> ready;
+  std::function<void(std::size_t r, std::vector<double> &leaf_lx)> direct;
+  std::function<void(std::size_t r, const HierarchicalSolve &hs)> done;
+};
+
+// A grid point's gather from the hierarchy as weights on group radiosities, to replay on the
+// solutions of other right-hand sides: illuminance += weight B_g + grad · B1_g (grad already / π).
+struct GatherTerm {
+  std::uint32_t group;
+  float weight;
+  float grad[3];
 };
 
 namespace hr {
@@ -47,6 +71,14 @@ PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine
 GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const HierarchicalSolve &hs,
                                const RayEngine &rays);
 
+// The gather at x (facing nx) that grid_from_hierarchy makes, as terms: its ε from the
+// hierarchy's radiosities and `direct_lx`, the point's direct light. Emitters' exitance is
+// counted as reflected light: use it where nothing emits.
+std::vector<GatherTerm> record_gather(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x,
+                                      const Vec3 &nx, std::uint64_t salt, const Rgb &direct_lx);
+// The illuminance that the terms give on hs's present radiosities (lx per channel).
+Rgb replay_gather(const HierarchicalSolve &hs, const std::vector<GatherTerm> &terms);
+
 // A conforming mesh of the leaves: where a split element meets an unsplit neighbour of its
 // planar region, the neighbour is fanned about its centroid through the split's edge
 // midpoints, so that every vertex is shared and vertex radiosities stay continuous.
@@ -56,8 +88,9 @@ PatchMesh conforming_leaf_mesh(const Hierarchy &h, const std::vector<std::uint32
 
 }  // namespace hr
 
-// The hierarchical method (hierarchical.cpp), called by solve_radiosity.
+// The hierarchical method (hierarchical.cpp), called by solve_radiosity; with `many`, more
+// right-hand sides after it.
 void solve_hierarchical(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays, const SolveSettings &st,
-                        RadiositySolution &sol);
+                        RadiositySolution &sol, const ManyRhs *many = nullptr);
 
 }  // namespace lw

@@ -170,8 +170,10 @@ namespace {
 // The light that reaches a point (x facing nx) from the hierarchy's surfaces: each node at
 // the level the point needs, a contribution wrong by at most eps (lx). Adds the emitters'
 // own exitance to `direct` and the reflected rest to `indirect` (lx per channel).
+// With `record`, it also keeps each term's weights, so that the same gather can be replayed
+// on other radiosities (GatherTerm).
 void gather_at(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x, const Vec3 &nx, std::uint64_t salt,
-               double eps, Rgb &direct, Rgb &indirect) {
+               double eps, Rgb &direct, Rgb &indirect, std::vector<GatherTerm> *record = nullptr) {
   const Hierarchy &h = hs.h;
   const FormFactorSettings &ff = hs.form_factors;
   Group at;  // the point as a group of unit area
@@ -196,6 +198,7 @@ void gather_at(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x
       if (f <= 0) return;
       direct += f * E;
       indirect += f * (B - E).max(0.0);
+      if (record) record->push_back({nd.group_begin, float(f), {0, 0, 0}});
     };
     // What the kernel cannot hold at this node: its children, or a leaf exactly. A leaf far
     // enough and small enough for the kernel takes it (and a few rays) instead.
@@ -295,8 +298,24 @@ void gather_at(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x
       const Rgb e = F[g] * hs.group_e[gi] + (grad[g].transpose() * hs.group_e1[gi]).transpose().array() / M_PI;
       direct += vis * e.max(0.0);
       indirect += vis * (b - e).max(0.0);
+      if (record)
+        record->push_back({gi, float(vis * F[g]),
+                           {float(vis * grad[g].x() / M_PI), float(vis * grad[g].y() / M_PI), float(vis * grad[g].z() / M_PI)}});
     }
   }
+}
+
+// A grid point's gather: a coarse look first (ε from the scene's mean), then the gather itself
+// with ε relative to what the point receives (its `direct` light and the look's reflected
+// light): a dark corner is read as closely as a bright desk.
+void gather_point(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x, const Vec3 &nx, std::uint64_t salt,
+                  Rgb &direct, Rgb &indirect, std::vector<GatherTerm> *record = nullptr) {
+  const double coarse = kCoarseLook * hs.link_tolerance * hs.mean_irradiance_lx;
+  Rgb d1 = direct, i1(0, 0, 0);
+  gather_at(hs, rays, x, nx, salt, coarse, d1, i1);
+  const double e1 = luminance_y(d1 + i1);
+  gather_at(hs, rays, x, nx, salt, kGridShare * hs.link_tolerance * std::max(e1, kDimFloor * hs.mean_irradiance_lx),
+            direct, indirect, record);
 }
 
 }  // namespace
@@ -305,16 +324,25 @@ GridResult grid_from_hierarchy(const Scene &scene, const Grid &grid, const Hiera
                                const RayEngine &rays) {
   return direct::illuminance_over_grid(
       scene, grid, rays, [&](const Vec3 &x, const Vec3 &nx, std::uint64_t salt, Rgb &direct, Rgb &indirect) {
-        // A coarse look first (ε from the scene's mean), then the gather itself with ε
-        // relative to what the point receives: a dark corner is read as closely as a bright
-        // desk.
-        const double coarse = kCoarseLook * hs.link_tolerance * hs.mean_irradiance_lx;
-        Rgb d1 = direct, i1(0, 0, 0);
-        gather_at(hs, rays, x, nx, salt, coarse, d1, i1);
-        const double e1 = luminance_y(d1 + i1);
-        gather_at(hs, rays, x, nx, salt, kGridShare * hs.link_tolerance * std::max(e1, kDimFloor * hs.mean_irradiance_lx),
-                  direct, indirect);
+        gather_point(hs, rays, x, nx, salt, direct, indirect);
       });
+}
+
+std::vector<GatherTerm> record_gather(const HierarchicalSolve &hs, const RayEngine &rays, const Vec3 &x,
+                                      const Vec3 &nx, std::uint64_t salt, const Rgb &direct_lx) {
+  std::vector<GatherTerm> terms;
+  Rgb direct = direct_lx, indirect(0, 0, 0);
+  gather_point(hs, rays, x, nx, salt, direct, indirect, &terms);
+  return terms;
+}
+
+Rgb replay_gather(const HierarchicalSolve &hs, const std::vector<GatherTerm> &terms) {
+  Rgb sum = Rgb::Zero();
+  for (const GatherTerm &t : terms) {
+    const Eigen::Vector3d g(t.grad[0], t.grad[1], t.grad[2]);
+    sum += double(t.weight) * hs.group_b[t.group] + (g.transpose() * hs.group_b1[t.group]).transpose().array();
+  }
+  return sum;
 }
 
 }  // namespace lw::hr

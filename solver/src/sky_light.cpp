@@ -26,6 +26,7 @@ namespace lw {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180;
 // Samples of one cell whose transmittances differ by more than this disagree.
 constexpr double kVisSpread = 0.05;
 constexpr std::uint64_t kDaylightSalt = 0xda71c0ffee5ca1eull;
@@ -46,15 +47,22 @@ Eigen::Vector2d concentric(double u, double v) {
 }
 
 struct Sample {
-  double lv = 0;     // L × V (cd/m²)
+  double lv = 0;     // L × V (cd/m²), or V where the integrator bins (L = 1)
   double vis = 0;    // V
   bool above = false;  // above the horizon (sky, not ground)
+  int bin = 0;       // where it bins: its sky patch
+  double ds = 0, dphi = 0;  // where in it: sin(altitude) and azimuth (rad) from the patch's centre
 };
 
 class Integrator {
 public:
-  Integrator(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n, int max_depth)
-      : sky_(sky), engine_(engine), p_(p), n_(n), max_depth_(max_depth) {
+  // With `patches`, every direction casts its ray (L = 1) and each sample's weighted V goes to
+  // its patch in *bins: daylight coefficients. Else ∫ L V.
+  Integrator(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n, int max_depth,
+             const SkyPatches *patches = nullptr, std::vector<double> *bins = nullptr,
+             std::vector<double> *moments = nullptr)
+      : sky_(sky), engine_(engine), p_(p), n_(n), max_depth_(max_depth), patches_(patches), bins_(bins),
+        moments_(moments) {
     detail::basis(n, &t_, &b_);
   }
 
@@ -63,12 +71,24 @@ public:
     const double z = std::sqrt(std::max(0.0, 1 - d.squaredNorm()));
     const Vec3 w = (d.x() * t_ + d.y() * b_ + z * n_).normalized();
     Sample s;
-    s.above = w.dot(sky_.up()) > 0;
-    const double L = sky_.luminance_cd_m2(w);
+    const double up = w.dot(sky_.up());
+    s.above = up > 0;
+    const double L = patches_ ? 1.0 : sky_.luminance_cd_m2(w);
     if (!(L > 0)) return s;  // nothing to see: no ray (V does not matter)
     ++rays;
     s.vis = engine_.visibility_towards(p_, n_, w);
     s.lv = L * s.vis;
+    if (patches_ && s.vis > 0) {
+      const double alt = std::asin(std::clamp(up, -1.0, 1.0)) / kDeg;
+      const double az = std::atan2(w.dot(sky_.east()), w.dot(sky_.north())) / kDeg;
+      s.bin = patches_->patch(alt, az);
+      if (moments_ && s.bin > 0) {
+        double lo, hi, half;
+        patches_->bounds(s.bin, &lo, &hi, &half);
+        s.ds = up - (std::sin(lo * kDeg) + std::sin(hi * kDeg)) / 2;
+        if (half < 180) s.dphi = std::remainder((az - patches_->azimuth_deg(s.bin)) * kDeg, 2 * kPi);
+      }
+    }
     return s;
   }
 
@@ -79,38 +99,49 @@ public:
     return (a.vis > 0) == (b.vis > 0) && std::abs(a.vis - b.vis) <= kVisSpread && a.above == b.above;
   }
 
-  // ∫∫ L V du dv over the cell at (u0, v0) of side h, given its corners (00, 10, 01, 11) and
-  // centre m; `split` forces a split (a base cell whose neighbours disagree with it).
-  double cell(double u0, double v0, double h, const std::array<Sample, 4> &c, const Sample &m, int depth,
-              bool split) {
+  // Adds ∫∫ L V du dv over the cell at (u0, v0) of side h, given its corners (00, 10, 01, 11)
+  // and centre m; `split` forces a split (a base cell whose neighbours disagree with it).
+  void cell(double u0, double v0, double h, const std::array<Sample, 4> &c, const Sample &m, int depth, bool split) {
     bool uniform = !split;
     for (const Sample &s : c) uniform &= agree(s, m);
-    if (uniform || depth >= max_depth_)
-      return h * h * ((c[0].lv + c[1].lv + c[2].lv + c[3].lv) / 12 + 2 * m.lv / 3);
+    if (uniform || depth >= max_depth_) {
+      for (const Sample &s : c) emit(s, h * h / 12);
+      emit(m, 2 * h * h / 3);
+      return;
+    }
     const double k = h / 2;
     const Sample e0 = eval(u0 + k, v0), e1 = eval(u0, v0 + k), e2 = eval(u0 + h, v0 + k), e3 = eval(u0 + k, v0 + h);
     const double q = k / 2;
-    return cell(u0, v0, k, {c[0], e0, e1, m}, eval(u0 + q, v0 + q), depth + 1, false) +
-           cell(u0 + k, v0, k, {e0, c[1], m, e2}, eval(u0 + k + q, v0 + q), depth + 1, false) +
-           cell(u0, v0 + k, k, {e1, m, c[2], e3}, eval(u0 + q, v0 + k + q), depth + 1, false) +
-           cell(u0 + k, v0 + k, k, {m, e2, e3, c[3]}, eval(u0 + k + q, v0 + k + q), depth + 1, false);
+    cell(u0, v0, k, {c[0], e0, e1, m}, eval(u0 + q, v0 + q), depth + 1, false);
+    cell(u0 + k, v0, k, {e0, c[1], m, e2}, eval(u0 + k + q, v0 + q), depth + 1, false);
+    cell(u0, v0 + k, k, {e1, m, c[2], e3}, eval(u0 + q, v0 + k + q), depth + 1, false);
+    cell(u0 + k, v0 + k, k, {m, e2, e3, c[3]}, eval(u0 + k + q, v0 + k + q), depth + 1, false);
   }
 
   std::uint64_t rays = 0;
+  double sum = 0;  // ∫∫ L V du dv so far
 
 private:
+  void emit(const Sample &s, double w) {
+    if (!(s.lv > 0)) return;
+    if (bins_) (*bins_)[std::size_t(s.bin)] += w * s.lv;
+    else sum += w * s.lv;
+    if (moments_) {
+      (*moments_)[2 * std::size_t(s.bin)] += w * s.lv * s.ds;
+      (*moments_)[2 * std::size_t(s.bin) + 1] += w * s.lv * s.dphi;
+    }
+  }
+
   const SkyDistribution &sky_;
   const RayEngine &engine_;
   Vec3 p_, n_, t_, b_;
   int max_depth_;
+  const SkyPatches *patches_;
+  std::vector<double> *bins_, *moments_;
 };
 
-}  // namespace
-
-double sky_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n,
-                          const SkySampling &sampling, std::uint64_t *rays) {
-  const int nb = std::max(1, sampling.base_cells);
-  Integrator in(sky, engine, p, n, std::max(0, sampling.max_depth));
+// The adaptive cubature over the hemisphere about n (see the top of the file).
+void integrate(Integrator &in, int nb) {
   const double h = 1.0 / nb;
   // The base grid's corners, shared by neighbouring cells.
   std::vector<Sample> corner(std::size_t(nb + 1) * std::size_t(nb + 1));
@@ -121,7 +152,6 @@ double sky_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, c
   for (int j = 0; j < nb; ++j)
     for (int i = 0; i < nb; ++i) centre[std::size_t(j) * std::size_t(nb) + std::size_t(i)] = in.eval((i + 0.5) * h, (j + 0.5) * h);
   auto mid = [&](int i, int j) -> const Sample & { return centre[std::size_t(j) * std::size_t(nb) + std::size_t(i)]; };
-  double sum = 0;
   for (int j = 0; j < nb; ++j)
     for (int i = 0; i < nb; ++i) {
       // A feature smaller than a cell can fall between its samples: a base cell also splits
@@ -133,10 +163,32 @@ double sky_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, c
           if (ii < 0 || jj < 0 || ii >= nb || jj >= nb || (di == 0 && dj == 0)) continue;
           split = !Integrator::agree(mid(ii, jj), mid(i, j));
         }
-      sum += in.cell(i * h, j * h, h, {at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)}, mid(i, j), 0, split);
+      in.cell(i * h, j * h, h, {at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)}, mid(i, j), 0, split);
     }
+}
+
+}  // namespace
+
+double sky_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n,
+                          const SkySampling &sampling, std::uint64_t *rays) {
+  Integrator in(sky, engine, p, n, std::max(0, sampling.max_depth));
+  integrate(in, std::max(1, sampling.base_cells));
   if (rays) *rays += in.rays;
-  return kPi * sum;
+  return kPi * in.sum;
+}
+
+void sky_coefficients(const SkyDistribution &frame, const SkyPatches &patches, const RayEngine &engine, const Vec3 &p,
+                      const Vec3 &n, std::vector<double> &coef, const SkySampling &sampling, std::uint64_t *rays,
+                      std::vector<double> *moments) {
+  std::vector<double> bins(std::size_t(patches.size()), 0.0);
+  if (moments) moments->assign(2 * bins.size(), 0.0);
+  Integrator in(frame, engine, p, n, std::max(0, sampling.max_depth), &patches, &bins, moments);
+  integrate(in, std::max(1, sampling.base_cells));
+  coef.resize(bins.size());
+  for (std::size_t k = 0; k < bins.size(); ++k) coef[k] = kPi * bins[k];
+  if (moments)
+    for (double &m : *moments) m *= kPi;
+  if (rays) *rays += in.rays;
 }
 
 std::optional<SkyDistribution> direct::sky_of(const Scene &scene) {

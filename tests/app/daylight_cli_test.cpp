@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -139,6 +140,85 @@ TEST_F(DaylightCli, BadSkiesFailAndWriteNothing) {
   r = lightwell("daylight " + (dir / "scene.json").string() + " --sky clear -o " + out.string(), dir / "log.txt");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("brightens towards the sun"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// A year of the bundled weather: each grid's hourly matrix (.npy, points × hours), its points'
+// DA and sun hours, the summary's sDA and ASE from them, and the report, last.
+TEST_F(DaylightCli, AnnualFromAWeatherFile) {
+  const fs::path out = dir / "out";
+  const std::string epw = std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw";
+  const CliRun r = lightwell("--quiet daylight " + (dir / "scene.json").string() + " --epw " + epw + " -o " + out.string(),
+                             dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("grid       work plane: sDA(300 lx, 50 %)"), std::string::npos) << r.output;
+  const std::string npy = read_text(out / "annual" / "work plane.npy");
+  ASSERT_GT(npy.size(), 128u);
+  EXPECT_EQ(npy.substr(0, 6), "\x93NUMPY");
+  const std::size_t header = std::size_t(std::uint8_t(npy[8])) | std::size_t(std::uint8_t(npy[9])) << 8;
+  EXPECT_EQ((10 + header) % 64, 0u);
+  EXPECT_NE(npy.find("'descr': '<f4', 'fortran_order': False, 'shape': (64, 8760)"), std::string::npos);
+  EXPECT_EQ(npy.size(), 10 + header + 64u * 8760u * 4u);
+  // Noon of 21 June at the middle of the room, under the opening: some thousands of lux.
+  float e = 0;
+  const std::size_t hour = (31 + 28 + 31 + 30 + 31 + 20) * 24 + 12;  // the record ending 13:00
+  std::memcpy(&e, npy.data() + 10 + header + (std::size_t(4 * 8 + 4) * 8760 + hour) * 4, 4);
+  EXPECT_GT(e, 500.0f);
+  std::istringstream pts(read_text(out / "annual" / "work plane_points.csv"));
+  std::string line;
+  std::getline(pts, line);
+  EXPECT_EQ(line, "x_m,y_m,z_m,DA_percent,cDA_percent,direct_sun_hours");
+  int n = 0, sda = 0, ase = 0;
+  while (std::getline(pts, line)) {
+    std::vector<double> f;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) f.push_back(std::stod(c));
+    ASSERT_EQ(f.size(), 6u);
+    EXPECT_GE(f[4], f[3]);  // continuous DA counts the dim hours in part
+    ++n, sda += f[3] >= 50, ase += f[5] > 250;
+  }
+  EXPECT_EQ(n, 64);
+  std::istringstream sum(read_text(out / "annual" / "summary.csv"));
+  std::getline(sum, line);
+  EXPECT_EQ(line, "grid,points,occupied_hours,mean_DA_percent,sDA_percent,ASE_percent");
+  std::getline(sum, line);
+  std::vector<std::string> f;
+  std::stringstream ls(line);
+  for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_EQ(f[0], "work plane");
+  EXPECT_EQ(f[2], "3650");  // 10 hours a day, 365 days
+  EXPECT_NEAR(std::stod(f[4]), 100.0 * sda / 64, 1e-3);
+  EXPECT_NEAR(std::stod(f[5]), 100.0 * ase / 64, 1e-3);
+  EXPECT_GT(ase, 0);  // the sun falls through the opening onto the plane below it
+  EXPECT_LT(ase, 64);
+  EXPECT_TRUE(fs::exists(out / "annual" / "work plane_da.svg"));
+  EXPECT_TRUE(fs::exists(out / "annual" / "work plane.vtp"));
+  const json report = json::parse(read_text(out / "report.json"));
+  EXPECT_EQ(report["weather"]["hours"], 8760);
+  EXPECT_EQ(report["method"]["sky_patches"], 578);
+  EXPECT_NEAR(report["grids"][0]["sda_percent"].get<double>(), 100.0 * sda / 64, 1e-9);
+}
+
+TEST_F(DaylightCli, BadWeatherFailsAndWritesNothing) {
+  const fs::path out = dir / "out";
+  std::ifstream in(std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw");
+  std::ofstream bad(dir / "bad.epw");
+  std::string line;
+  std::getline(in, line);
+  bad << "LOCATION,unknown,-,unknown,ECMWF/ERA,unknown,95.000000,8.000000,1,250\n";
+  while (std::getline(in, line)) bad << line << '\n';
+  bad.close();
+  CliRun r = lightwell("daylight " + (dir / "scene.json").string() + " --epw " + (dir / "bad.epw").string() + " -o " +
+                           out.string(),
+                       dir / "log.txt");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.epw: line 1: latitude 95.000000° is outside −90…90°"), std::string::npos) << r.output;
+  r = lightwell("daylight " + (dir / "scene.json").string() + " --epw " + (dir / "bad.epw").string() +
+                    " --sky overcast -o " + out.string(),
+                dir / "log.txt");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("give --sky or --epw, not both"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
 

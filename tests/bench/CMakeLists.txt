@@ -18,3 +18,9 @@ target_link_libraries(bench_hierarchical PRIVATE nlohmann_json::nlohmann_json li
 target_compile_definitions(bench_hierarchical PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
                                                      LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
 add_dependencies(bench_hierarchical lightwell)
+
+# Annual daylight (issue 17): the year against one direct solve, and the coefficients against
+# direct solves of chosen hours.
+add_executable(bench_annual bench_annual.cpp)
+target_link_libraries(bench_annual PRIVATE lightwell::solver lightwell_warnings)
+target_compile_definitions(bench_annual PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}")

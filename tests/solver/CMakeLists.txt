@@ -45,3 +45,8 @@ target_link_libraries(daylight_tests PRIVATE lightwell::solver nlohmann_json::nl
 lightwell_test(daylight_office_tests daylight_office_test.cpp)
 target_include_directories(daylight_office_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(daylight_office_tests PRIVATE lightwell::solver)
+
+# Annual daylight: the daylight coefficients against direct solves, the LM-83 metrics.
+lightwell_test(annual_tests annual_test.cpp)
+target_include_directories(annual_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(annual_tests PRIVATE lightwell::solver)

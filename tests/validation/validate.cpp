@@ -1,6 +1,7 @@
 // lightwell's validation report: every analytic case of shared/reference/analytic.md (form
-// factors, the furnace, CIE 171:2006 TC 5.2, 5.3, 5.4 and 5.8) and the Cornell Box against
-// Mitsuba 3, as a table of case, quantity, reference, lightwell, error and tolerance. The
+// factors, the furnace, CIE 171:2006 TC 5.2, 5.3, 5.4 and 5.8), the Cornell Box against
+// Mitsuba 3, luminaires against Radiance, and daylight (the Perez sky against Radiance, a year
+// under an open sky), as a table of case, quantity, reference, lightwell, error and tolerance. The
 // solves run by Gauss-Seidel (and the furnace by every dense method), and again hierarchically.
 //
 //   lightwell_validate --markdown docs/validation.md --json docs/validation.json
@@ -15,7 +16,9 @@
 #include "luminaire_support.h"
 #include "scene_builder.h"
 
+#include "lightwell/annual.h"
 #include "lightwell/progress.h"
+#include "lightwell/weather.h"
 
 #include <nlohmann/json.hpp>
 
@@ -438,6 +441,64 @@ void luminaires() {
   }
 }
 
+// ---- daylight: the Perez sky against Radiance, and a year under an open sky ---------------
+
+void daylight_cases() {
+  const std::string g = "daylight";
+  // gendaylit 2.5 / gendaymtx for twelve hours in all eight ε bins (perez_gendaylit.py):
+  // the worst of each quantity, our value against theirs.
+  std::ifstream in(std::string(LIGHTWELL_REFERENCE_DIR) + "/daylight/perez_gendaylit.txt");
+  struct Worst {
+    double ref = 1, val = 1;
+    void see(double r, double v) {
+      if (std::abs(v / r - 1) > std::abs(val / ref - 1)) ref = r, val = v;
+    }
+  } eps, delta, dn, dh;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    double m, d, h, wdn, wdh, alt, e, dl, p[5], edn, edh_gendaylit, edh;
+    ss >> m >> d >> h >> wdn >> wdh >> alt >> e >> dl >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> edn >> edh_gendaylit >> edh;
+    const PerezSkyConditions c = perez_conditions(wdh, wdn, 90 - alt, day_of_year(2019, int(m), int(d)), 10.974);
+    eps.see(e, c.epsilon);
+    delta.see(dl, c.delta);
+    if (edn > 0) dn.see(edn, c.direct_normal_lx);
+    dh.see(edh, c.diffuse_horizontal_lx);
+  }
+  add(g, "Perez clearness, gendaylit, worst of 12 h", "epsilon", "", eps.ref, eps.val, 0.001);
+  add(g, "Perez brightness, gendaylit, worst of 12 h", "Delta", "", delta.ref, delta.val, 0.005);
+  add(g, "Perez direct normal, gendaylit, worst of 12 h", "E_n", "lx", dn.ref, dn.val, 0.005);
+  add(g, "Perez diffuse horizontal, gendaymtx, worst of 12 h", "E_dh", "lx", dh.ref, dh.val, 0.002);
+  // A year of the bundled weather at a point that sees the whole sky: E_dh + E_n sin(altitude)
+  // every hour (the sun 5° or more up), and its daylight autonomy from the weather alone.
+  const Weather w = read_epw(std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw");
+  Scene s;
+  s.up = Vec3(0, 0, 1);
+  const int ground = test::material(s, "ground", Rgb::Constant(0.2));
+  test::quad(s, {-20, -20, 0}, {20, -20, 0}, {20, 20, 0}, {-20, 20, 0}, Vec3(0, 0, 1), test::surface(s, "ground"), ground);
+  s.meshing.max_edge_m = 10;
+  Grid grid;
+  grid.name = "open";
+  grid.points.push_back({Vec3(0, 0, 0.8), Vec3(0, 0, 1)});
+  s.grids.push_back(grid);
+  const PatchMesh mesh = mesh_scene(s);
+  const RayEngine rays(mesh, s.materials);
+  SolveSettings st;
+  st.method = SolveMethod::Hierarchical;
+  const AnnualResult a = annual_daylight(s, mesh, rays, w, st);
+  const AnnualGrid &r = a.grids.at(0);
+  Worst hour;
+  double da = 0;
+  for (std::size_t i = 0; i < w.hours.size(); ++i) {
+    const Sky sky = weather_sky(w, w.hours[i]);
+    const double global = sky.diffuse_horizontal_lx + sky.direct_normal_lx * std::max(0.0, std::sin(sky.sun->altitude_deg * M_PI / 180));
+    if (sky.sun->altitude_deg >= 5 && global > 100) hour.see(global, r.hourly_lx[i]);
+    da += w.hours[i].hour >= 9 && w.hours[i].hour <= 18 && global >= 300;
+  }
+  add(g, "annual, open sky, worst hour (sun 5° up or more)", "E", "lx", hour.ref, hour.val, 0.003);
+  add(g, "annual, open sky, daylight autonomy (300 lx)", "DA", "", da / 3650, r.da[0], 0.002);
+}
+
 int main(int argc, char **argv) {
   std::string md, js, svg, check;
   for (int a = 1; a + 1 < argc; a += 2) {
@@ -459,6 +520,7 @@ int main(int argc, char **argv) {
     cie171(SolveMethod::Hierarchical);
     cornell();
     luminaires();
+    daylight_cases();
   } catch (const std::exception &e) {
     std::fprintf(stderr, "lightwell_validate: %s\n", e.what());
     return 1;

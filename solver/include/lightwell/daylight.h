@@ -26,6 +26,16 @@ struct SkySampling {
 double sky_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n,
                           const SkySampling &sampling = {}, std::uint64_t *rays = nullptr);
 
+// Daylight coefficients at p: coef[k] = ∫_patch k max(0, n·ω) V(p, ω) dω (lx per cd/m² of
+// patch k's luminance; patch 0 the ground), by the same cubature, so that Σ_k coef[k] L_k is
+// sky_illuminance_lx for a sky of luminance L_k on each patch. `frame`: the scene's up and
+// north (its luminances are not used). With `moments`, also their first moments about each
+// patch's centre, 2 per patch: ∫ (sin α − sin α_c) … dω and ∫ (φ − φ_c) … dω (φ in radians;
+// 0 for the ground and the zenith cap), for a luminance linear over each patch (PatchMeans).
+void sky_coefficients(const SkyDistribution &frame, const SkyPatches &patches, const RayEngine &engine, const Vec3 &p,
+                      const Vec3 &n, std::vector<double> &coef, const SkySampling &sampling = {},
+                      std::uint64_t *rays = nullptr, std::vector<double> *moments = nullptr);
+
 // The sun's direct illuminance at p (unit normal n): E_n max(0, n·s) V(p, s); 0 when the sun
 // is down or the sky has none.
 double sun_illuminance_lx(const SkyDistribution &sky, const RayEngine &engine, const Vec3 &p, const Vec3 &n);

@@ -1,0 +1,162 @@
+// Annual daylight: the daylight coefficients against direct solves with each hour's own Perez
+// sky and sun (the office, a clear, an overcast and an intermediate day of the bundled PVGIS
+// year, 5 points, 3 hours each), and the LM-83 metrics' definitions on the hourly values.
+#include "lightwell/annual.h"
+#include "lightwell/daylight.h"
+#include "lightwell/meshing.h"
+
+#include "scene_builder.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace {
+
+using namespace lw;
+
+const std::string kEpw = std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw";
+
+std::size_t hour_index(const Weather &w, int month, int day, int hour) {
+  for (std::size_t i = 0; i < w.hours.size(); ++i)
+    if (w.hours[i].month == month && w.hours[i].day == day && w.hours[i].hour == hour) return i;
+  throw std::runtime_error("no such hour");
+}
+
+struct Office {
+  Scene scene;
+  PatchMesh mesh;
+  std::unique_ptr<RayEngine> rays;
+};
+
+Office office(double max_edge_m) {
+  Office o;
+  o.scene = load_scene(std::string(LIGHTWELL_DATA_DIR) + "/office/scene.json");
+  o.scene.meshing.max_edge_m = max_edge_m;
+  switch_off_electric_light(o.scene);
+  o.mesh = mesh_scene(o.scene);
+  o.rays = std::make_unique<RayEngine>(o.mesh, o.scene.materials);
+  return o;
+}
+
+// The weather's hours of some days only (a short "year": the same coefficients, fewer suns).
+Weather days_of(const Weather &w, const std::vector<std::array<int, 2>> &days) {
+  Weather out = w;
+  out.hours.clear();
+  for (const WeatherHour &h : w.hours)
+    for (const auto &d : days)
+      if (h.month == d[0] && h.day == d[1]) out.hours.push_back(h);
+  return out;
+}
+
+// The full year's version, with every daylit hour of the three days and the single-family
+// home too, is tests/bench/annual_bench.cpp.
+TEST(Annual, CoefficientsMatchDirectSolvesOfTheOffice) {
+  const std::vector<std::array<int, 2>> days = {{5, 28}, {4, 23}, {3, 20}};  // clear, overcast, in between
+  const Weather w = days_of(read_epw(kEpw), days);
+  Office o = office(1.0);
+  const SolveSettings st = test::settings(SolveMethod::Hierarchical, 1e-5);
+  AnnualSettings an;
+  const AnnualResult a = annual_daylight(o.scene, o.mesh, *o.rays, w, st, an);
+  ASSERT_EQ(a.grids.size(), 1u);
+  const AnnualGrid &g = a.grids[0];
+  std::printf("annual: %zu sky, %zu sun right-hand sides; %zu direct patches\n", a.stats.sky_patches,
+              a.stats.sun_patches, a.stats.direct_patches);
+  for (const auto &s : a.stats.stages) std::printf("  %-28s %.2f s\n", s.stage.c_str(), s.seconds);
+  // Five points across the work plane: by the window, the middle, the back, the corners.
+  const std::size_t n = g.positions_m.size();
+  const std::vector<std::size_t> pts = {n - 1, n - 5, n / 2, 0, 4};
+  double worst = 0;
+  for (const auto &d : days)
+    for (int hour : {9, 12, 15}) {
+      const std::size_t i = hour_index(w, d[0], d[1], hour);
+      Scene s = o.scene;
+      s.sky = weather_sky(w, w.hours[i], an.ground_reflectance, an.north_deg);
+      const RadiositySolution sol = solve_radiosity(s, o.mesh, *o.rays, st);
+      const FormFactors ff(o.mesh, *o.rays);
+      const GridResult direct = grid_illuminance(s, s.grids[0], o.mesh, *o.rays, ff, sol);
+      for (std::size_t k : pts) {
+        const double want = direct.points[k].total_lx(), got = g.hourly_lx[k * g.hours + i];
+        const double rel = got / want - 1;
+        worst = std::max(worst, std::abs(rel));
+        std::printf("%02d-%02d h%02d point %2zu: coefficients %9.1f lx, direct solve %9.1f lx (%+.2f %%)\n", d[0], d[1],
+                    hour, k, got, want, 100 * rel);
+        EXPECT_LT(std::abs(rel), 0.01) << d[0] << "-" << d[1] << " hour " << hour << " point " << k;
+      }
+    }
+  std::printf("worst %.2f %%\n", 100 * worst);
+}
+
+// Points that see the whole sky (above a ground plane, facing up): each hour's illuminance is
+// the weather's global horizontal illuminance E_dh + E_n sin(altitude), its direct sunlight
+// E_n sin(altitude), and DA, cDA, sun hours, sDA and ASE follow from those, over the whole
+// bundled year, computed here on their own.
+TEST(Annual, MetricsUnderAnOpenSky) {
+  const Weather w = read_epw(kEpw);
+  Scene s;
+  s.up = Vec3(0, 0, 1);
+  const int ground = test::material(s, "ground", Rgb::Constant(0.2));
+  test::quad(s, {-20, -20, 0}, {20, -20, 0}, {20, 20, 0}, {-20, 20, 0}, Vec3(0, 0, 1), test::surface(s, "ground"),
+             ground);
+  s.meshing.max_edge_m = 10;
+  Grid g;
+  g.name = "open";
+  for (double x : {-1.0, 1.0}) g.points.push_back({Vec3(x, 0, 0.8), Vec3(0, 0, 1)});
+  s.grids.push_back(g);
+  const PatchMesh mesh = mesh_scene(s);
+  const RayEngine rays(mesh, s.materials);
+  AnnualSettings an;
+  const AnnualResult a = annual_daylight(s, mesh, rays, w, test::settings(SolveMethod::Hierarchical, 1e-5), an);
+  ASSERT_EQ(a.grids.size(), 1u);
+  const AnnualGrid &r = a.grids[0];
+  ASSERT_EQ(r.hours, 8760u);
+  std::size_t occupied = 0;
+  std::vector<double> da(2, 0), cda(2, 0);
+  std::vector<int> sun_hours(2, 0);
+  double worst = 0, worst_low = 0;
+  std::size_t worst_hour = 0, worst_low_hour = 0;
+  for (std::size_t i = 0; i < w.hours.size(); ++i) {
+    const Sky sky = weather_sky(w, w.hours[i], an.ground_reflectance, an.north_deg);
+    const double sun = sky.direct_normal_lx * std::max(0.0, std::sin(sky.sun->altitude_deg * M_PI / 180));
+    const double global = sky.diffuse_horizontal_lx + sun;
+    const bool occ = w.hours[i].hour >= 9 && w.hours[i].hour <= 18;
+    occupied += occ;
+    for (std::size_t k = 0; k < 2; ++k) {
+      const double e = r.hourly_lx[k * r.hours + i], es = r.hourly_sun_lx[k * r.hours + i];
+      if (global > 100) {
+        // A sun within 5° of the horizon puts its circumsolar peak (the cusp of exp(d γ)) inside
+        // the lowest patches, where a patch's mean and slope do not hold it: up to 2 % there.
+        const bool low = sky.sun->altitude_deg < 5;
+        double &worst_of = low ? worst_low : worst;
+        if (std::abs(e / global - 1) > worst_of) worst_of = std::abs(e / global - 1), (low ? worst_low_hour : worst_hour) = i;
+      } else {
+        EXPECT_NEAR(e, global, 1.0) << "hour " << i;
+      }
+      EXPECT_NEAR(es, sun, 1e-3 * sun + 1e-3);
+      if (occ) {
+        da[k] += global >= 300;
+        cda[k] += std::min(1.0, global / 300);
+        sun_hours[k] += sun > 1000;
+      }
+    }
+  }
+  std::printf("open sky: worst hour %.3f %% (hour %zu), with the sun below 5° %.3f %% (hour %zu), from E_dh + E_n sin(altitude)\n",
+              100 * worst, worst_hour, 100 * worst_low, worst_low_hour);
+  EXPECT_LT(worst, 0.003);
+  EXPECT_LT(worst_low, 0.02);
+  ASSERT_EQ(a.stats.occupied_hours, occupied);
+  EXPECT_EQ(occupied, 3650u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    // An hour at 300 lx ± 0.3 % may fall either side of the threshold.
+    EXPECT_NEAR(r.da[k], da[k] / double(occupied), 3.0 / double(occupied));
+    EXPECT_NEAR(r.cda[k], cda[k] / double(occupied), 1e-3);
+    EXPECT_NEAR(r.sun_hours[k], sun_hours[k], 1);
+    EXPECT_GT(r.sun_hours[k], 250);  // Piedmont's sun, unobstructed
+  }
+  EXPECT_DOUBLE_EQ(r.sda, r.da[0] >= 0.5 && r.da[1] >= 0.5 ? 1.0 : r.da[0] >= 0.5 || r.da[1] >= 0.5 ? 0.5 : 0.0);
+  EXPECT_DOUBLE_EQ(r.ase, 1.0);
+}
+
+}  // namespace
