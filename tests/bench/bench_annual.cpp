@@ -6,9 +6,10 @@
 // Each measurement runs in a child process of its own (fork; wait4 gives its peak resident
 // set), so that one does not inherit the other's memory.
 //
-//   bench_annual [SCENE [MAX_EDGE_M [HOURS...]]]
+//   bench_annual [--compare-only] [SCENE [MAX_EDGE_M [HOURS...]]]
 // default: data/office/scene.json at its own max_edge_m, hours 8 10 12 14 16 (EPW hours, each
-// the one ending then; 0 compares none).
+// the one ending then; 0 compares none). --compare-only skips the timing of the year and of
+// one direct solve.
 #include "lightwell/annual.h"
 #include "lightwell/daylight.h"
 #include "lightwell/meshing.h"
@@ -79,6 +80,8 @@ std::pair<double, double> in_child(F f) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  const bool compare_only = argc > 1 && std::string(argv[1]) == "--compare-only";
+  if (compare_only) --argc, ++argv;
   const std::string scene_path = argc > 1 ? argv[1] : std::string(LIGHTWELL_DATA_DIR) + "/office/scene.json";
   const double max_edge_m = argc > 2 ? std::atof(argv[2]) : 0;
   std::vector<int> hours;
@@ -94,31 +97,33 @@ int main(int argc, char **argv) {
                 kEpw.c_str(), w.hours.size());
   }
 
-  // One direct daylight solve (the CIE overcast sky) with its grids.
-  const auto direct = in_child([&] {
-    Prepared p = prepare(scene_path, max_edge_m);
-    Sky sky;
-    p.scene.sky = sky;
-    const RadiositySolution sol = solve_radiosity(p.scene, p.mesh, *p.rays, settings());
-    const FormFactors ff(p.mesh, *p.rays);
-    for (const Grid &g : p.scene.grids) grid_illuminance(p.scene, g, p.mesh, *p.rays, ff, sol);
-    std::printf("  direct solve: %zu leaves, %zu links\n", sol.hierarchy_stats.leaves, sol.hierarchy_stats.links);
-  });
-  // The year.
-  const auto annual = in_child([&] {
-    const Prepared p = prepare(scene_path, max_edge_m);
-    const AnnualResult a = annual_daylight(p.scene, p.mesh, *p.rays, w, settings());
-    std::printf("  annual: %zu sky + %zu sun right-hand sides, %zu fine sky patches, %zu leaves, %.1f MiB of coefficients\n",
-                a.stats.sky_patches, a.stats.sun_patches, a.stats.direct_patches, a.reference.hierarchy_stats.leaves,
-                a.stats.coefficient_bytes / double(1 << 20));
-    for (const auto &s : a.stats.stages) std::printf("    %-28s %8.2f s\n", s.stage.c_str(), s.seconds);
-    for (const AnnualGrid &g : a.grids)
-      std::printf("    grid %-20s sDA %.1f %%, ASE %.1f %%, mean DA %.1f %%\n", g.name.c_str(), 100 * g.sda, 100 * g.ase,
-                  100 * g.mean_da);
-  });
-  std::printf("one direct solve: %8.2f s wall, %7.0f MiB peak\n", direct.first, direct.second);
-  std::printf("the year (8760 h): %8.2f s wall, %7.0f MiB peak  (%.1f direct solves' time)\n", annual.first,
-              annual.second, annual.first / direct.first);
+  if (!compare_only) {
+    // One direct daylight solve (the CIE overcast sky) with its grids.
+    const auto direct = in_child([&] {
+      Prepared p = prepare(scene_path, max_edge_m);
+      Sky sky;
+      p.scene.sky = sky;
+      const RadiositySolution sol = solve_radiosity(p.scene, p.mesh, *p.rays, settings());
+      const FormFactors ff(p.mesh, *p.rays);
+      for (const Grid &g : p.scene.grids) grid_illuminance(p.scene, g, p.mesh, *p.rays, ff, sol);
+      std::printf("  direct solve: %zu leaves, %zu links\n", sol.hierarchy_stats.leaves, sol.hierarchy_stats.links);
+    });
+    // The year.
+    const auto annual = in_child([&] {
+      const Prepared p = prepare(scene_path, max_edge_m);
+      const AnnualResult a = annual_daylight(p.scene, p.mesh, *p.rays, w, settings());
+      std::printf("  annual: %zu sky + %zu sun right-hand sides, %zu fine sky patches, %zu leaves, %.1f MiB of coefficients\n",
+                  a.stats.sky_patches, a.stats.sun_patches, a.stats.direct_patches, a.reference.hierarchy_stats.leaves,
+                  a.stats.coefficient_bytes / double(1 << 20));
+      for (const auto &s : a.stats.stages) std::printf("    %-28s %8.2f s\n", s.stage.c_str(), s.seconds);
+      for (const AnnualGrid &g : a.grids)
+        std::printf("    grid %-20s sDA %.1f %%, ASE %.1f %%, mean DA %.1f %%\n", g.name.c_str(), 100 * g.sda, 100 * g.ase,
+                    100 * g.mean_da);
+    });
+    std::printf("one direct solve: %8.2f s wall, %7.0f MiB peak\n", direct.first, direct.second);
+    std::printf("the year (8760 h): %8.2f s wall, %7.0f MiB peak  (%.1f direct solves' time)\n", annual.first,
+                annual.second, annual.first / direct.first);
+  }
 
   if (hours.empty()) return 0;
   // The coefficients against direct solves.
