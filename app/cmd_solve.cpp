@@ -317,6 +317,20 @@ struct SolveOptions {
   double sky_lx = 0, ground = -1;
 };
 
+// The scene's solver settings with the command line's over them; `--method` only if
+// `with_method` (its tolerance then goes to the method's own).
+SolveSettings solve_settings(const SolveOptions &o, const Scene &scene, bool with_method) {
+  SolveSettings st;
+  apply_scene_solver_settings(scene, st);
+  if (with_method && !o.method.empty()) st.method = parse_method(o.method);
+  if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
+  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
+  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
+  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
+  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
+  return st;
+}
+
 // lightwell daylight --epw: the year of the weather file at every grid.
 int run_annual(const SolveOptions &o, Scene scene) {
   if (!o.sky.empty()) throw InputError("command line", "--epw", "give --sky or --epw, not both");
@@ -327,13 +341,7 @@ int run_annual(const SolveOptions &o, Scene scene) {
   if (lights || emitters)
     std::printf("daylight   electric light off: %zu lights, %zu emissive materials\n", lights, emitters);
   if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
-  SolveSettings st;
-  apply_scene_solver_settings(scene, st);
-  if (o.tolerance > 0) st.tolerance = o.tolerance;
-  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
-  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
-  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
-  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
+  const SolveSettings st = solve_settings(o, scene, false);  // the coefficients are hierarchical
   AnnualSettings an;
   if (scene.sky) an.ground_reflectance = scene.sky->ground_reflectance, an.north_deg = scene.sky->north_deg;
   if (o.ground >= 0) an.ground_reflectance = o.ground;
@@ -376,14 +384,7 @@ int run_solve(const SolveOptions &o, bool daylight) {
     if (scene.grids.empty()) std::fprintf(stderr, "lightwell: warning: the scene has no grids: no daylight factors\n");
   }
   if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
-  SolveSettings st;
-  apply_scene_solver_settings(scene, st);
-  if (!o.method.empty()) st.method = parse_method(o.method);
-  if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
-  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
-  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
-  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
-  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
+  SolveSettings st = solve_settings(o, scene, true);
   st.ambient = o.ambient;
 
   const SolveJobResult r = run_solve_job(scene, st, o.outdir);

@@ -162,6 +162,21 @@ TEST(Perez, MatchesRadianceGendaylit) {
   for (int k = 0; k < 8; ++k) EXPECT_GT(bins[std::size_t(k)], 0) << "no hour in ε bin " << k;
 }
 
+// A z-up sky's unobstructed horizontal illuminance by the midpoint rule on nz × na cells in
+// zenith angle and azimuth.
+double horizontal_illuminance_lx(const SkyDistribution &d, int nz, int na) {
+  double e = 0;
+  for (int i = 0; i < nz; ++i) {
+    const double z = (i + 0.5) * (kPi / 2) / nz;
+    for (int k = 0; k < na; ++k) {
+      const double az = (k + 0.5) * 2 * kPi / na;
+      const Vec3 w(std::sin(z) * std::sin(az), std::sin(z) * std::cos(az), std::cos(z));
+      e += d.luminance_cd_m2(w) * std::cos(z) * std::sin(z) * (kPi / 2 / nz) * (2 * kPi / na);
+    }
+  }
+  return e;
+}
+
 // The Perez sky, normalised on its 90 × 360 grid, against a 4× finer midpoint rule: its
 // horizontal illuminance is the diffuse illuminance asked for, within 10⁻⁴, in every ε bin.
 TEST(Perez, NormalisedToItsDiffuseIlluminance) {
@@ -173,16 +188,7 @@ TEST(Perez, NormalisedToItsDiffuseIlluminance) {
     sky.sun = SunPosition{35, 160};
     sky.diffuse_horizontal_lx = 20000;
     const SkyDistribution d(sky, Vec3(0, 0, 1));
-    const int nz = 360, na = 1440;
-    double e = 0;
-    for (int i = 0; i < nz; ++i) {
-      const double z = (i + 0.5) * (kPi / 2) / nz;
-      for (int k = 0; k < na; ++k) {
-        const double az = (k + 0.5) * 2 * kPi / na;
-        const Vec3 w(std::sin(z) * std::sin(az), std::sin(z) * std::cos(az), std::cos(z));
-        e += d.luminance_cd_m2(w) * std::cos(z) * std::sin(z) * (kPi / 2 / nz) * (2 * kPi / na);
-      }
-    }
+    const double e = horizontal_illuminance_lx(d, 360, 1440);
     EXPECT_NEAR(e / 20000, 1.0, 1e-4) << "ε " << eps;
     // Brightest near the sun, for the clear skies.
     if (eps > 3) {
@@ -198,16 +204,7 @@ TEST(Perez, TwilightNormalisedToItsDiffuseIlluminance) {
     const Sky sky = weather_sky(w, w.hours[i], 0.2, 0);
     ASSERT_GT(sky.diffuse_horizontal_lx, 0) << i;
     const SkyDistribution d(sky, Vec3(0, 0, 1));
-    const int nz = 1440, na = 2880;
-    double e = 0;
-    for (int iz = 0; iz < nz; ++iz) {
-      const double z = (iz + 0.5) * (kPi / 2) / nz;
-      for (int k = 0; k < na; ++k) {
-        const double az = (k + 0.5) * 2 * kPi / na;
-        const Vec3 v(std::sin(z) * std::sin(az), std::sin(z) * std::cos(az), std::cos(z));
-        e += d.luminance_cd_m2(v) * std::cos(z) * std::sin(z) * (kPi / 2 / nz) * (2 * kPi / na);
-      }
-    }
+    const double e = horizontal_illuminance_lx(d, 1440, 2880);
     EXPECT_NEAR(e / sky.diffuse_horizontal_lx, 1.0, 1e-3) << "hour " << i << ", sun at " << sky.sun->altitude_deg
                                                           << "°, ε " << sky.perez_epsilon << ", Δ " << sky.perez_delta;
   }
