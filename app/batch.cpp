@@ -242,7 +242,7 @@ std::vector<Job> expand_inputs(const std::vector<std::string> &args, bool render
   return jobs;
 }
 
-Resolved resolve(const Job &job) {
+Resolved resolve(const Job &job, const Command &command) {
   Resolved r;
   const std::string file = job.scene.string();
   const std::string text = read_text(job.scene, "scene file");
@@ -360,6 +360,13 @@ Resolved resolve(const Job &job) {
   h.update("overrides " + job.overrides.dump() + "\n");
   h.update("render " + (job.render ? json(*job.render).dump() : std::string("null")) + "\n");
   for (const auto &f : r.files) h.update("file " + f.relative + " " + f.sha256 + "\n");
+  if (command.name != "solve" || !command.options.empty() || !command.files.empty()) {
+    h.update("command " + json(command.name).dump() + " " + json(command.options).dump() + "\n");
+    for (const auto &f : command.files) {
+      h.update("command file " + f.sha256 + "\n");  // by content: the weather, wherever it lies
+      r.files.push_back(f);
+    }
+  }
   r.inputs_hash = h.hex();
   return r;
 }
@@ -369,21 +376,41 @@ void read_report(const json &rep, SceneOutcome &out) {
   out.patches = rep.at("mesh").at("patches").get<std::size_t>();
   out.time_s = rep.at("total_seconds").get<double>();
   out.peak_memory_mib = rep.value("peak_memory_mib", 0.0);
-  const json &s = rep.at("solver");
-  out.method = s.at("method").get<std::string>();
-  out.iterations = s.at("iterations").get<long long>();
-  out.residual = s.at("residual").get<double>();
-  out.converged = s.value("converged", false);
-  out.energy_balance_error = rep.at("energy_lm").at("balance_relative_error").get<double>();
+  out.annual = rep.contains("weather");
+  if (out.annual) {
+    // Daylight coefficients: one hierarchy, many right-hand sides; no single solve to report.
+    out.method = "annual";
+  } else {
+    const json &s = rep.at("solver");
+    out.method = s.at("method").get<std::string>();
+    out.iterations = s.at("iterations").get<long long>();
+    out.residual = s.at("residual").get<double>();
+    out.converged = s.value("converged", false);
+    out.energy_balance_error = rep.at("energy_lm").at("balance_relative_error").get<double>();
+  }
   out.grids.clear();
   for (const json &g : rep.at("grids")) {
     GridFigures f;
     f.name = g.at("name").get<std::string>();
     f.points = g.at("points").get<std::size_t>();
-    f.e_avg_lx = g.at("E_avg_lx").get<double>();
-    f.e_min_lx = g.at("E_min_lx").get<double>();
-    f.e_max_lx = g.at("E_max_lx").get<double>();
-    f.u0 = g.at("U0").get<double>();
+    f.has_illuminance = g.contains("E_avg_lx");
+    if (f.has_illuminance) {
+      f.e_avg_lx = g.at("E_avg_lx").get<double>();
+      f.e_min_lx = g.at("E_min_lx").get<double>();
+      f.e_max_lx = g.at("E_max_lx").get<double>();
+      f.u0 = g.at("U0").get<double>();
+    }
+    if (g.contains("daylight_factor")) {
+      const json &d = g["daylight_factor"];
+      f.df_mean_percent = d.at("mean_percent").get<double>();
+      f.df_median_percent = d.at("median_percent").get<double>();
+      f.df_share_at_2_percent = d.at("share_at_or_above").get<double>();
+    }
+    if (g.contains("sda_percent")) {
+      f.mean_da_percent = g.at("mean_da_percent").get<double>();
+      f.sda_percent = g.at("sda_percent").get<double>();
+      f.ase_percent = g.at("ase_percent").get<double>();
+    }
     out.grids.push_back(f);
   }
 }
@@ -412,22 +439,29 @@ std::string csv_field(const std::string &s) {
 std::string summary_csv(const std::vector<SceneOutcome> &scenes) {
   std::ostringstream out;
   out << "scene,grid,status,patches,time_s,peak_memory_mib,method,iterations,residual,energy_balance_error,"
-         "points,E_avg_lx,E_min_lx,E_max_lx,U0,error\n";
+         "points,E_avg_lx,E_min_lx,E_max_lx,U0,DF_mean_percent,DF_median_percent,DF_share_at_or_above_2_percent,"
+         "mean_DA_percent,sDA_percent,ASE_percent,error\n";
+  auto opt = [](const std::optional<double> &v) { return v ? num(*v) : std::string(); };
   for (const auto &s : scenes) {
     std::string head = csv_field(s.name) + ",";
     std::string figures = ",,,,,,";  // 7 empty fields
     if (s.has_figures)
-      figures = std::to_string(s.patches) + "," + num(s.time_s) + "," + num(s.peak_memory_mib) + "," + s.method +
-                "," + std::to_string(s.iterations) + "," + num(s.residual) + "," + num(s.energy_balance_error);
+      figures = std::to_string(s.patches) + "," + num(s.time_s) + "," + num(s.peak_memory_mib) + "," + s.method + "," +
+                (s.annual ? ",," : std::to_string(s.iterations) + "," + num(s.residual) + "," + num(s.energy_balance_error));
     const std::string tail = csv_field(s.error);
     if (!s.has_figures || s.grids.empty()) {
-      out << head << "," << s.status << "," << figures << ",,,,,," << tail << "\n";
+      out << head << "," << s.status << "," << figures << ",,,,,,,,,,,," << tail << "\n";
       continue;
     }
-    for (const auto &g : s.grids)
-      out << head << csv_field(g.name) << "," << s.status << "," << figures << "," << g.points << ","
-          << num(g.e_avg_lx) << "," << num(g.e_min_lx) << "," << num(g.e_max_lx) << "," << num(g.u0) << ","
-          << tail << "\n";
+    for (const auto &g : s.grids) {
+      out << head << csv_field(g.name) << "," << s.status << "," << figures << "," << g.points << ",";
+      if (g.has_illuminance)
+        out << num(g.e_avg_lx) << "," << num(g.e_min_lx) << "," << num(g.e_max_lx) << "," << num(g.u0) << ",";
+      else
+        out << ",,,,";
+      out << opt(g.df_mean_percent) << "," << opt(g.df_median_percent) << "," << opt(g.df_share_at_2_percent) << ","
+          << opt(g.mean_da_percent) << "," << opt(g.sda_percent) << "," << opt(g.ase_percent) << "," << tail << "\n";
+    }
   }
   return out.str();
 }
@@ -446,18 +480,25 @@ void write_summary(const fs::path &outroot, const std::vector<SceneOutcome> &sce
       e["time_s"] = s.time_s;
       e["peak_memory_mib"] = s.peak_memory_mib;
       e["method"] = s.method;
-      e["iterations"] = s.iterations;
-      e["residual"] = s.residual;
-      e["converged"] = s.converged;
-      e["energy_balance_error"] = s.energy_balance_error;
+      if (!s.annual) {
+        e["iterations"] = s.iterations;
+        e["residual"] = s.residual;
+        e["converged"] = s.converged;
+        e["energy_balance_error"] = s.energy_balance_error;
+      }
       json grids = json::array();
-      for (const auto &g : s.grids)
-        grids.push_back({{"name", g.name},
-                         {"points", g.points},
-                         {"E_avg_lx", g.e_avg_lx},
-                         {"E_min_lx", g.e_min_lx},
-                         {"E_max_lx", g.e_max_lx},
-                         {"U0", g.u0}});
+      for (const auto &g : s.grids) {
+        json j = {{"name", g.name}, {"points", g.points}};
+        if (g.has_illuminance)
+          j.update({{"E_avg_lx", g.e_avg_lx}, {"E_min_lx", g.e_min_lx}, {"E_max_lx", g.e_max_lx}, {"U0", g.u0}});
+        if (g.df_mean_percent)
+          j["daylight_factor"] = {{"mean_percent", *g.df_mean_percent},
+                                  {"median_percent", *g.df_median_percent},
+                                  {"share_at_or_above_2_percent", *g.df_share_at_2_percent}};
+        if (g.sda_percent)
+          j.update({{"mean_da_percent", *g.mean_da_percent}, {"sda_percent", *g.sda_percent}, {"ase_percent", *g.ase_percent}});
+        grids.push_back(j);
+      }
       e["grids"] = grids;
     }
     list.push_back(e);

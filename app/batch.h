@@ -49,15 +49,30 @@ struct Resolved {
   std::string inputs_hash;   // of the scene file, the overrides, the render request and every file
 };
 
+// What each scene's child runs: `solve`, or `daylight` with its sky or a year of weather.
+struct Command {
+  std::string name = "solve";
+  std::vector<std::string> options;  // after SCENE -o OUTDIR: "--sky", "overcast", "--epw", FILE, …
+  std::vector<InputFile> files;      // files the options read (the weather file), hashed with the scene's
+};
+
 // Reads the scene file and everything it references. Throws InputError (a malformed
-// scene, a missing geometry or MTL file, an override or view that does not fit).
-Resolved resolve(const Job &job);
+// scene, a missing geometry or MTL file, an override or view that does not fit). The inputs
+// hash covers `command` too, unless it is a plain `solve` (the hash of a plain solve is the
+// same as before commands existed, so that earlier results stay up to date).
+Resolved resolve(const Job &job, const Command &command = {});
 
 // The figures of one grid, and of one scene, as the summary lists them.
 struct GridFigures {
   std::string name;
   std::size_t points = 0;
+  bool has_illuminance = true;  // false for an annual run, which has no single illuminance
   double e_avg_lx = 0, e_min_lx = 0, e_max_lx = 0, u0 = 0;
+  // A daylight solve without sun or electric light: its daylight factors (%, and the share of
+  // the grid at 2 % or more, 0…1).
+  std::optional<double> df_mean_percent, df_median_percent, df_share_at_2_percent;
+  // An annual run (IES LM-83): mean daylight autonomy, sDA and ASE, %.
+  std::optional<double> mean_da_percent, sda_percent, ase_percent;
 };
 
 struct SceneOutcome {
@@ -70,6 +85,7 @@ struct SceneOutcome {
   long long iterations = 0;
   double residual = 0, energy_balance_error = 0;
   bool converged = false;
+  bool annual = false;  // a year of daylight: no iterations, residual or energy balance
   std::vector<GridFigures> grids;
   std::string inputs_hash;
 };

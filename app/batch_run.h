@@ -40,6 +40,11 @@ struct BatchOptions {
   bool force = false, quiet = false, render = false;
   double memory_limit_gib = 0;  // per job, address space (RLIMIT_AS); 0: none
   double timeout_s = 0;         // per job; 0: none
+  // `lightwell daylight` for every scene: its own sky, --sky's, or the year of --epw.
+  bool daylight = false;
+  std::string sky, epw;
+  double sky_lx = 0;
+  double blinds = -1;  // with --epw: the closed blinds' transmittance; < 0: none
 };
 
 // A child solving one scene.
@@ -85,6 +90,7 @@ private:
   const BatchOptions &o_;
   fs::path outroot_;
   std::string exe_;
+  Command command_;
   std::vector<Job> jobs_;
   std::vector<SceneOutcome> outcomes_;
   std::vector<std::unique_ptr<Running>> running_;

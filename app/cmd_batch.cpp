@@ -10,6 +10,10 @@
 #include "lightwell/meshing.h"
 #include "lightwell/progress.h"
 #include "lightwell/scene.h"
+#include "lightwell/sky.h"
+#include "lightwell/weather.h"
+
+#include "sha256.h"
 
 #include <nlohmann/json.hpp>
 
@@ -187,7 +191,9 @@ void BatchRun::write_summary_now(bool complete) {
                {"started", started_utc_},
                {"complete", complete},
                {"jobs", o_.jobs},
-               {"threads_per_job", threads_per_job()}};
+               {"threads_per_job", threads_per_job()},
+               {"command", command_.name}};
+  if (!command_.options.empty()) meta["command_options"] = command_.options;
   if (complete) {
     meta["finished"] = utc_now();
     meta["seconds"] = std::chrono::duration<double>(Clock::now() - started_).count();
@@ -223,7 +229,7 @@ void BatchRun::start_next() {
   Resolved res;
   std::error_code ec;
   try {
-    res = resolve(job);
+    res = resolve(job, command_);
   } catch (const std::exception &e) {
     fs::remove(outroot_ / (job.name + ".failed.log"), ec);  // an older attempt's
     out.status = "failed";
@@ -263,7 +269,8 @@ void BatchRun::launch(std::size_t i, Resolved res) {
   r->resolved = std::move(res);
   r->argv = {exe_, "--threads", std::to_string(threads_per_job())};
   if (!show_progress_) r->argv.push_back("--quiet");
-  r->argv.insert(r->argv.end(), {"solve", resolved_file.string(), "-o", r->tmp.string()});
+  r->argv.insert(r->argv.end(), {command_.name, resolved_file.string(), "-o", r->tmp.string()});
+  r->argv.insert(r->argv.end(), command_.options.begin(), command_.options.end());
   r->solve_argv = r->argv;
   r->start = Clock::now();
   Running &ref = *r;
@@ -450,9 +457,51 @@ void BatchRun::stop_children() {
   }
 }
 
+// What the children run: `solve`, or `daylight` under --sky or through the year of --epw,
+// checked here so that a bad sky or weather file fails the batch before anything is written.
+Command child_command(const BatchOptions &o) {
+  Command c;
+  if (!o.daylight && o.sky.empty() && o.sky_lx <= 0 && o.epw.empty() && o.blinds < 0) return c;
+  c.name = "daylight";
+  if (!o.epw.empty() && !o.sky.empty()) throw InputError("command line", "--epw", "give --sky or --epw, not both");
+  if (!o.epw.empty() && o.sky_lx > 0)
+    throw InputError("command line", "--sky-lx", "the weather file gives each hour's illuminance");
+  if (!o.sky.empty()) {
+    Sky sky;
+    std::string why;
+    if (!set_sky_type(sky, o.sky, &why)) throw InputError("command line", "--sky", why);
+    c.options.insert(c.options.end(), {"--sky", o.sky});
+  }
+  if (o.sky_lx > 0) {
+    char lx[32];
+    std::snprintf(lx, sizeof lx, "%.17g", o.sky_lx);
+    c.options.insert(c.options.end(), {"--sky-lx", lx});
+  }
+  if (!o.epw.empty()) {
+    const fs::path epw = fs::absolute(o.epw).lexically_normal();
+    read_epw(epw.string());  // a malformed file throws InputError, naming its line
+    InputFile f;
+    f.path = epw;
+    f.relative = epw.string();
+    const std::string bytes = read_file(epw);
+    f.sha256 = sha256_hex(bytes);
+    f.bytes = bytes.size();
+    c.files.push_back(f);
+    c.options.insert(c.options.end(), {"--epw", epw.string()});
+  }
+  if (o.blinds >= 0) {
+    if (o.epw.empty()) throw InputError("command line", "--blinds", "operable blinds need a year of weather (--epw)");
+    char t[32];
+    std::snprintf(t, sizeof t, "%.17g", o.blinds);
+    c.options.insert(c.options.end(), {"--blinds", t});
+  }
+  return c;
+}
+
 int BatchRun::run() {
   started_ = Clock::now();
   started_utc_ = utc_now();
+  command_ = child_command(o_);
   jobs_ = expand_inputs(o_.inputs, o_.render);
   outroot_ = fs::absolute(o_.outroot).lexically_normal();
   fs::create_directories(outroot_);
@@ -590,6 +639,19 @@ Action add_batch_command(CLI::App &app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--timeout", o->timeout_s, "Seconds a job may run before it is stopped and failed")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--daylight", o->daylight,
+                "Solve each scene as `lightwell daylight` does: under its own sky, the electric light off");
+  cmd->add_option("--sky", o->sky,
+                  "With daylight: the sky for every scene (overcast, uniform, clear, clear-turbid, moon-spencer, "
+                  "cie-1…cie-15; the scene's sun, north and ground kept)");
+  cmd->add_option("--sky-lx", o->sky_lx, "With daylight: the sky's unobstructed horizontal illuminance (lx)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--epw", o->epw,
+                  "A year of climate-based daylight for every scene from this EnergyPlus weather file (implies "
+                  "--daylight)");
+  cmd->add_option("--blinds", o->blinds,
+                  "With --epw: LM-83's operable blinds as a neutral screen of this transmittance (0…1)")
+      ->check(CLI::Range(0.0, 1.0));
   return [o] {
     BatchRun run(*o);
     return run.run();

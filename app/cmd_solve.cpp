@@ -315,6 +315,7 @@ struct SolveOptions {
   // lightwell daylight: the sky to solve under, or a year of weather.
   std::string sky, epw;
   double sky_lx = 0, ground = -1;
+  double blinds = -1;  // with --epw: the closed blinds' transmittance; < 0: no blinds
 };
 
 // The scene's solver settings with the command line's over them; `--method` only if
@@ -345,19 +346,21 @@ int run_annual(const SolveOptions &o, Scene scene) {
   AnnualSettings an;
   if (scene.sky) an.ground_reflectance = scene.sky->ground_reflectance, an.north_deg = scene.sky->north_deg;
   if (o.ground >= 0) an.ground_reflectance = o.ground;
+  if (o.blinds >= 0) an.blind_transmittance = o.blinds;
   const PatchMesh mesh = mesh_scene(scene);
   const RayEngine rays(mesh, scene.materials);
   std::printf("scene      %s: %zu patches\n", scene.name.c_str(), mesh.size());
   std::printf("weather    %s, %s: %.2f°, %.2f°, UTC%+.1f h, %zu hours\n", weather.city.c_str(), weather.country.c_str(),
               weather.latitude_deg, weather.longitude_deg, weather.utc_offset_h, weather.hours.size());
   const AnnualResult r = annual_daylight(scene, mesh, rays, weather, st, an);
-  write_annual(r, scene.name, an, o.outdir);
+  write_annual(r, scene, an, o.outdir);
   std::printf("annual     %zu sky and %zu sun right-hand sides through one hierarchy (%zu leaves), %zu occupied hours\n",
               r.stats.sky_patches, r.stats.sun_patches, r.reference.hierarchy_stats.leaves, r.stats.occupied_hours);
   for (const AnnualGrid &g : r.grids)
-    std::printf("grid       %s: sDA(%.0f lx, %.0f %%) %.1f %%, ASE(%.0f lx, %.0f h) %.1f %%, mean DA %.1f %%\n",
+    std::printf("grid       %s: sDA(%.0f lx, %.0f %%) %.1f %%, ASE(%.0f lx, %.0f h) %.1f %%, mean DA %.1f %%%s\n",
                 g.name.c_str(), an.da_threshold_lx, 100 * an.sda_time_fraction, 100 * g.sda, an.ase_threshold_lx,
-                an.ase_hours, 100 * g.ase, 100 * g.mean_da);
+                an.ase_hours, 100 * g.ase, 100 * g.mean_da,
+                an.blind_transmittance < 1 ? (", blinds closed " + std::to_string(g.blinds_closed_hours) + " h").c_str() : "");
   std::printf("wrote      %s/{report.json, annual/{summary.csv, <grid>.npy, <grid>_points.csv, <grid>.vtp, <grid>_da.svg}}\n",
               o.outdir.c_str());
   return 0;
@@ -367,6 +370,7 @@ int run_solve(const SolveOptions &o, bool daylight) {
   Scene scene = load_scene(o.scene);
   for (const auto &w : scene.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
   if (daylight && !o.epw.empty()) return run_annual(o, scene);
+  if (o.blinds >= 0) throw InputError("command line", "--blinds", "operable blinds need a year of weather (--epw)");
   if (daylight) {
     // The scene's own sky (its sun, north and ground) unless the options replace a part.
     Sky sky = scene.sky.value_or(Sky{});
@@ -471,6 +475,10 @@ Action add_daylight_command(CLI::App &app) {
   cmd->add_option("--epw", o->epw,
                   "A year of weather (EnergyPlus .epw): hourly illuminance at every grid point under its Perez skies, "
                   "daylight autonomy, sDA and ASE (IES LM-83), by daylight coefficients");
+  cmd->add_option("--blinds", o->blinds,
+                  "With --epw: LM-83's operable blinds, closed in the hours when more than 2 % of a grid's points "
+                  "get over 1000 lx of direct sun, as a neutral screen of this transmittance (0…1)")
+      ->check(CLI::Range(0.0, 1.0));
   return [o] { return run_solve(*o, true); };
 }
 

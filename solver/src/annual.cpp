@@ -104,6 +104,8 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
                              const Weather &weather, const SolveSettings &settings, const AnnualSettings &an) {
   if (scene_in.grids.empty()) throw std::invalid_argument("annual daylight needs grids: the scene has none");
   if (weather.hours.empty()) throw std::invalid_argument("annual daylight needs a weather file's hours");
+  if (!(an.blind_transmittance >= 0 && an.blind_transmittance <= 1))
+    throw std::invalid_argument("the blinds' transmittance must be in [0, 1]");
   AnnualResult out;
   out.weather = weather;
   AnnualStats &stats = out.stats;
@@ -181,6 +183,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     }
   });
   const std::size_t nrhs = nk + sun_dir.size();
+  stats.patches = mesh.size();
   stats.sky_patches = nk;
   stats.direct_patches = nf;
   stats.sun_patches = sun_dir.size();
@@ -372,40 +375,56 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     stats.occupied_hours += occupied[i];
     stats.daylit_hours += !year[i].dark;
   }
-  const double n_occ = double(std::max<std::size_t>(1, stats.occupied_hours));
-  for (AnnualGrid &ag : out.grids) {
-    const std::size_t np = ag.positions_m.size();
-    ag.da.assign(np, 0.0);
-    ag.cda.assign(np, 0.0);
-    ag.sun_hours.assign(np, 0);
-    tbb::parallel_for(std::size_t(0), np, [&](std::size_t k) {
-      double da = 0, cda = 0;
-      int sun_hours = 0;
-      for (std::size_t i = 0; i < nh; ++i) {
-        if (!occupied[i]) continue;
-        const double e = ag.hourly_lx[k * nh + i];
-        da += e >= an.da_threshold_lx;
-        cda += std::min(1.0, e / an.da_threshold_lx);
-        sun_hours += ag.hourly_sun_lx[k * nh + i] > an.ase_threshold_lx;
-      }
-      ag.da[k] = da / n_occ;
-      ag.cda[k] = cda / n_occ;
-      ag.sun_hours[k] = sun_hours;
-    });
-    std::size_t sda = 0, ase = 0;
-    double sum = 0;
-    for (std::size_t k = 0; k < np; ++k) {
-      sda += ag.da[k] >= an.sda_time_fraction;
-      ase += ag.sun_hours[k] > an.ase_hours;
-      sum += ag.da[k];
-    }
-    const double n = double(std::max<std::size_t>(1, np));
-    ag.sda = double(sda) / n;  // every cell of a rectangle has the same area
-    ag.ase = double(ase) / n;
-    ag.mean_da = sum / n;
-  }
+  for (AnnualGrid &ag : out.grids) annual_metrics(ag, occupied, an);
   stats.stages.push_back({"hours", seconds_since(t)});
   return out;
+}
+
+void annual_metrics(AnnualGrid &ag, const std::vector<std::uint8_t> &occupied, const AnnualSettings &an) {
+  const std::size_t np = ag.positions_m.size(), nh = ag.hours;
+  if (ag.hourly_lx.size() != np * nh || ag.hourly_sun_lx.size() != np * nh || occupied.size() != nh)
+    throw std::invalid_argument("annual_metrics: the hourly arrays do not match the grid's points and hours");
+  // The blinds: closed in the hours when too many points get direct sun (counted with them open).
+  ag.blinds_closed.assign(nh, 0);
+  ag.blinds_closed_hours = 0;
+  if (an.blind_transmittance < 1)
+    for (std::size_t i = 0; i < nh; ++i) {
+      std::size_t sunny = 0;
+      for (std::size_t k = 0; k < np; ++k) sunny += ag.hourly_sun_lx[k * nh + i] > an.ase_threshold_lx;
+      ag.blinds_closed[i] = double(sunny) > an.blind_trigger_share * double(np);
+      ag.blinds_closed_hours += ag.blinds_closed[i] && occupied[i];
+    }
+  std::size_t n_occupied = 0;
+  for (std::uint8_t o : occupied) n_occupied += o;
+  const double n_occ = double(std::max<std::size_t>(1, n_occupied));
+  ag.da.assign(np, 0.0);
+  ag.cda.assign(np, 0.0);
+  ag.sun_hours.assign(np, 0);
+  tbb::parallel_for(std::size_t(0), np, [&](std::size_t k) {
+    double da = 0, cda = 0;
+    int sun_hours = 0;
+    for (std::size_t i = 0; i < nh; ++i) {
+      if (!occupied[i]) continue;
+      const double e = ag.hourly_lx[k * nh + i] * (ag.blinds_closed[i] ? an.blind_transmittance : 1.0);
+      da += e >= an.da_threshold_lx;
+      cda += std::min(1.0, e / an.da_threshold_lx);
+      sun_hours += ag.hourly_sun_lx[k * nh + i] > an.ase_threshold_lx;
+    }
+    ag.da[k] = da / n_occ;
+    ag.cda[k] = cda / n_occ;
+    ag.sun_hours[k] = sun_hours;
+  });
+  std::size_t sda = 0, ase = 0;
+  double sum = 0;
+  for (std::size_t k = 0; k < np; ++k) {
+    sda += ag.da[k] >= an.sda_time_fraction;
+    ase += ag.sun_hours[k] > an.ase_hours;
+    sum += ag.da[k];
+  }
+  const double n = double(std::max<std::size_t>(1, np));
+  ag.sda = double(sda) / n;  // every cell of a rectangle has the same area
+  ag.ase = double(ase) / n;
+  ag.mean_da = sum / n;
 }
 
 }  // namespace lw

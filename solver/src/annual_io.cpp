@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -103,7 +105,7 @@ std::string plan_svg(const AnnualGrid &g, const std::string &scene_name, const A
   const double left = 20, top = 70, bar = 24;
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << int(std::max(W + left + 120, 680.0)) << "\" height=\""
-    << int(H + top + 60) << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+    << int(H + top + 76) << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   s << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << scene_name << " — " << g.name
     << ": daylight autonomy (" << fmt("%.0f", an.da_threshold_lx) << " lx)</text>\n";
@@ -133,13 +135,20 @@ std::string plan_svg(const AnnualGrid &g, const std::string &scene_name, const A
   s << "<text x=\"" << left << "\" y=\"" << int(top + H + 38) << "\" fill=\"#555\">outlined red: more than "
     << fmt("%.0f", an.ase_hours) << " h of direct sun above " << fmt("%.0f", an.ase_threshold_lx)
     << " lx (occupied hours, no blinds)</text>\n";
+  s << "<text x=\"" << left << "\" y=\"" << int(top + H + 56) << "\" fill=\"#555\">"
+    << (an.blind_transmittance < 1
+            ? "DA with blinds of transmittance " + fmt("%.2f", an.blind_transmittance) + ", closed " +
+                  std::to_string(g.blinds_closed_hours) + " occupied hours (more than " +
+                  fmt("%.0f", 100 * an.blind_trigger_share) + " % of the points in direct sun)"
+            : std::string("DA without operable blinds"))
+    << "</text>\n";
   s << "</svg>\n";
   return s.str();
 }
 
 }  // namespace
 
-void write_annual(const AnnualResult &r, const std::string &scene_name, const AnnualSettings &an,
+void write_annual(const AnnualResult &r, const Scene &scene, const AnnualSettings &an,
                   const std::string &outdir) {
   const fs::path dir = fs::path(outdir) / "annual";
   fs::create_directories(dir);
@@ -148,7 +157,7 @@ void write_annual(const AnnualResult &r, const std::string &scene_name, const An
   std::snprintf(place, sizeof place, "%s%s%s, %.2f°, %.2f°, UTC%+.1f h (%s)", w.city.c_str(),
                 w.country.empty() ? "" : ", ", w.country.c_str(), w.latitude_deg, w.longitude_deg, w.utc_offset_h,
                 fs::path(w.file).filename().string().c_str());
-  std::string summary = "grid,points,occupied_hours,mean_DA_percent,sDA_percent,ASE_percent\n";
+  std::string summary = "grid,points,occupied_hours,mean_DA_percent,sDA_percent,ASE_percent,blinds_closed_hours\n";
   nlohmann::json grids = nlohmann::json::array();
   for (const AnnualGrid &g : r.grids) {
     const std::size_t n = g.positions_m.size();
@@ -167,21 +176,22 @@ void write_annual(const AnnualResult &r, const std::string &scene_name, const An
     for (double &x : cda) x *= 100;
     write_points_vtp((dir / (g.name + ".vtp")).string(), g.positions_m, g.normals,
                      {{"DA_percent", 1, da}, {"cDA_percent", 1, cda}, {"direct_sun_hours", 1, sun}});
-    write_file_atomic((dir / (g.name + "_da.svg")).string(), plan_svg(g, scene_name, an, place));
+    write_file_atomic((dir / (g.name + "_da.svg")).string(), plan_svg(g, scene.name, an, place));
     char line[200];
-    std::snprintf(line, sizeof line, "%s,%zu,%zu,%.4g,%.4g,%.4g\n", g.name.c_str(), n, r.stats.occupied_hours,
-                  100 * g.mean_da, 100 * g.sda, 100 * g.ase);
+    std::snprintf(line, sizeof line, "%s,%zu,%zu,%.4g,%.4g,%.4g,%zu\n", g.name.c_str(), n, r.stats.occupied_hours,
+                  100 * g.mean_da, 100 * g.sda, 100 * g.ase, g.blinds_closed_hours);
     summary += line;
     grids.push_back({{"name", g.name},
                      {"points", n},
                      {"mean_da_percent", 100 * g.mean_da},
                      {"sda_percent", 100 * g.sda},
                      {"ase_percent", 100 * g.ase},
+                     {"blinds_closed_hours", g.blinds_closed_hours},
                      {"hourly", "annual/" + g.name + ".npy"}});
   }
   write_file_atomic((dir / "summary.csv").string(), summary);
   nlohmann::json rep;
-  rep["scene"] = scene_name;
+  rep["scene"] = {{"name", scene.name}, {"file", scene.source.string()}};
   rep["weather"] = {{"file", w.file},         {"city", w.city},   {"country", w.country},
                     {"latitude_deg", w.latitude_deg}, {"longitude_deg", w.longitude_deg},
                     {"utc_offset_h", w.utc_offset_h}, {"hours", w.hours.size()}, {"calendar_year", w.year}};
@@ -193,7 +203,11 @@ void write_annual(const AnnualResult &r, const std::string &scene_name, const An
                    {"right_hand_sides", r.stats.sky_patches + r.stats.sun_patches},
                    {"rays", r.stats.rays},
                    {"coefficient_mib", r.stats.coefficient_bytes / double(1 << 20)}};
-  rep["metrics"] = {{"standard", "IES LM-83-12, without dynamic shading"},
+  const bool blinds = an.blind_transmittance < 1;
+  rep["metrics"] = {{"standard", blinds ? "IES LM-83-12, operable blinds as a neutral screen"
+                                        : "IES LM-83-12, without operable blinds"},
+                    {"blind_transmittance", an.blind_transmittance},
+                    {"blind_trigger_share", an.blind_trigger_share},
                     {"occupied_hours", r.stats.occupied_hours},
                     {"daylit_hours", r.stats.daylit_hours},
                     {"first_hour", an.first_hour},
@@ -202,10 +216,16 @@ void write_annual(const AnnualResult &r, const std::string &scene_name, const An
                     {"sda_time_fraction", an.sda_time_fraction},
                     {"ase_threshold_lx", an.ase_threshold_lx},
                     {"ase_hours", an.ase_hours}};
+  rep["mesh"] = {{"patches", r.stats.patches}};
   rep["grids"] = grids;
   nlohmann::json stages = nlohmann::json::array();
-  for (const auto &s : r.stats.stages) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}});
+  double total_s = 0;
+  for (const auto &s : r.stats.stages) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}}), total_s += s.seconds;
   rep["stages"] = stages;
+  rep["total_seconds"] = total_s;
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  rep["peak_memory_mib"] = double(ru.ru_maxrss) / 1024;  // resident, KiB on Linux
   // The report goes last: its presence marks a complete result.
   write_file_atomic((fs::path(outdir) / "report.json").string(), rep.dump(2) + "\n");
 }

@@ -189,7 +189,9 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
   ASSERT_EQ(rows.size(), 1 + 2 * n);
   const std::vector<std::string> header = {"scene", "grid", "status", "patches", "time_s", "peak_memory_mib",
                                            "method", "iterations", "residual", "energy_balance_error", "points",
-                                           "E_avg_lx", "E_min_lx", "E_max_lx", "U0", "error"};
+                                           "E_avg_lx", "E_min_lx", "E_max_lx", "U0", "DF_mean_percent",
+                                           "DF_median_percent", "DF_share_at_or_above_2_percent", "mean_DA_percent",
+                                           "sDA_percent", "ASE_percent", "error"};
   EXPECT_EQ(rows[0], header);
   for (std::size_t k = 1; k < rows.size(); ++k) {
     ASSERT_EQ(rows[k].size(), header.size()) << k;
@@ -201,7 +203,8 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
     EXPECT_EQ(std::stod(rows[k][8]), e.at("residual").get<double>());  // CSV numbers read back exactly
     EXPECT_EQ(std::stod(rows[k][11]), g.at("E_avg_lx").get<double>());
     EXPECT_EQ(std::stod(rows[k][14]), g.at("U0").get<double>());
-    EXPECT_EQ(rows[k][15], "");
+    for (std::size_t c = 15; c < 21; ++c) EXPECT_EQ(rows[k][c], "") << header[c] << ": the variants are lit, not daylit";
+    EXPECT_EQ(rows[k][21], "");
   }
 
   // Each result folder: complete, with what was solved and from what.
@@ -373,10 +376,10 @@ TEST(BatchFailures, BrokenScenesAreRecordedAndTheRestFinish) {
   const auto rows = read_csv(out / "summary.csv");
   ASSERT_EQ(rows.size(), 1u + 1u + 6u);  // cornell has one grid
   for (std::size_t k = 2; k < rows.size(); ++k) {
-    ASSERT_EQ(rows[k].size(), 16u);
+    ASSERT_EQ(rows[k].size(), 22u);
     EXPECT_EQ(rows[k][2], "failed");
     EXPECT_EQ(rows[k][3], "");
-    EXPECT_EQ(rows[k][15], entry(summary, rows[k][0]).at("error").get<std::string>());
+    EXPECT_EQ(rows[k].back(), entry(summary, rows[k][0]).at("error").get<std::string>());
   }
 
   // A job past its time limit is stopped and recorded; nothing half-done remains.

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -148,10 +149,17 @@ TEST_F(DaylightCli, BadSkiesFailAndWriteNothing) {
 TEST_F(DaylightCli, AnnualFromAWeatherFile) {
   const fs::path out = dir / "out";
   const std::string epw = std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw";
-  const CliRun r = lightwell("--quiet daylight " + (dir / "scene.json").string() + " --epw " + epw + " -o " + out.string(),
+  const CliRun r = lightwell("--quiet daylight " + (dir / "scene.json").string() + " --epw " + epw + " -o " +
+                                 out.string() + " --blinds 0.2",
                              dir / "log.txt");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("grid       work plane: sDA(300 lx, 50 %)"), std::string::npos) << r.output;
+  // The sun through the roof opening reaches more than 2 % of the points in some hours.
+  const auto closed_at = r.output.find(", blinds closed ");
+  ASSERT_NE(closed_at, std::string::npos) << r.output;
+  const int closed = std::atoi(r.output.c_str() + closed_at + 16);
+  EXPECT_GT(closed, 0);
+  EXPECT_LT(closed, 3650);
   const std::string npy = read_text(out / "annual" / "work plane.npy");
   ASSERT_GT(npy.size(), 128u);
   EXPECT_EQ(npy.substr(0, 6), "\x93NUMPY");
@@ -180,16 +188,17 @@ TEST_F(DaylightCli, AnnualFromAWeatherFile) {
   EXPECT_EQ(n, 64);
   std::istringstream sum(read_text(out / "annual" / "summary.csv"));
   std::getline(sum, line);
-  EXPECT_EQ(line, "grid,points,occupied_hours,mean_DA_percent,sDA_percent,ASE_percent");
+  EXPECT_EQ(line, "grid,points,occupied_hours,mean_DA_percent,sDA_percent,ASE_percent,blinds_closed_hours");
   std::getline(sum, line);
   std::vector<std::string> f;
   std::stringstream ls(line);
   for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
-  ASSERT_EQ(f.size(), 6u);
+  ASSERT_EQ(f.size(), 7u);
+  EXPECT_EQ(std::stoi(f[6]), closed);
   EXPECT_EQ(f[0], "work plane");
   EXPECT_EQ(f[2], "3650");  // 10 hours a day, 365 days
-  EXPECT_NEAR(std::stod(f[4]), 100.0 * sda / 64, 1e-3);
-  EXPECT_NEAR(std::stod(f[5]), 100.0 * ase / 64, 1e-3);
+  EXPECT_NEAR(std::stod(f[4]), 100.0 * sda / 64, 0.01);  // 4 significant digits
+  EXPECT_NEAR(std::stod(f[5]), 100.0 * ase / 64, 0.01);
   EXPECT_GT(ase, 0);  // the sun falls through the opening onto the plane below it
   EXPECT_LT(ase, 64);
   EXPECT_TRUE(fs::exists(out / "annual" / "work plane_da.svg"));
@@ -198,6 +207,8 @@ TEST_F(DaylightCli, AnnualFromAWeatherFile) {
   EXPECT_EQ(report["weather"]["hours"], 8760);
   EXPECT_EQ(report["method"]["sky_patches"], 578);
   EXPECT_NEAR(report["grids"][0]["sda_percent"].get<double>(), 100.0 * sda / 64, 1e-9);
+  EXPECT_EQ(report["grids"][0]["blinds_closed_hours"].get<int>(), closed);
+  EXPECT_EQ(report["metrics"]["blind_transmittance"].get<double>(), 0.2);
 }
 
 TEST_F(DaylightCli, BadWeatherFailsAndWritesNothing) {
@@ -219,7 +230,129 @@ TEST_F(DaylightCli, BadWeatherFailsAndWritesNothing) {
                 dir / "log.txt");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("give --sky or --epw, not both"), std::string::npos) << r.output;
+  r = lightwell("daylight " + (dir / "scene.json").string() + " --sky overcast --blinds 0.2 -o " + out.string(),
+                dir / "log.txt");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--blinds: operable blinds need a year of weather (--epw)"), std::string::npos) << r.output;
+  r = lightwell("daylight " + (dir / "scene.json").string() + " --epw x.epw --blinds 1.5 -o " + out.string(),
+                dir / "log.txt");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("--blinds"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The rows of a CSV file without quoted fields, split at commas (empty fields kept).
+std::vector<std::vector<std::string>> csv_rows(const fs::path &p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(p));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::size_t at = 0;
+    for (std::size_t c; (c = line.find(',', at)) != std::string::npos; at = c + 1) f.push_back(line.substr(at, c - at));
+    f.push_back(line.substr(at));
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+// `batch --sky`: two variants of the room (walls 0.5 and 0.3) as `daylight` solves them. The
+// summary's daylight-factor columns are each scene's daylight_factors.csv; a re-run skips
+// both; another sky is another input, so both are solved again, and darker.
+TEST_F(DaylightCli, BatchUnderOneSky) {
+  const json manifest = {{"scenes", json::array({{{"name", "walls-50"}, {"scene", "scene.json"}},
+                                                 {{"name", "walls-30"},
+                                                  {"scene", "scene.json"},
+                                                  {"overrides", {{"materials", {{"wall", {{"diffuse", 0.3}}}}}}}}})}};
+  std::ofstream(dir / "manifest.json") << manifest.dump(2);
+  const fs::path out = dir / "out";
+  const std::string batch = "--quiet batch " + (dir / "manifest.json").string() + " -o " + out.string();
+  CliRun r = lightwell(batch + " --sky overcast", dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = csv_rows(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  const std::vector<std::string> &h = rows[0];
+  auto col = [&](const std::string &name) {
+    const auto it = std::find(h.begin(), h.end(), name);
+    EXPECT_NE(it, h.end()) << name;
+    return std::size_t(it - h.begin());
+  };
+  std::map<std::string, double> df_mean;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto &row = rows[k];
+    ASSERT_EQ(row.size(), h.size());
+    EXPECT_EQ(row[col("status")], "ok");
+    EXPECT_EQ(row[col("grid")], "work plane");
+    EXPECT_EQ(row[col("sDA_percent")], "");
+    // The scene's own daylight_factors.csv: grid, points, area, mean, median, min, max, share, area.
+    const auto df = csv_rows(out / row[0] / "daylight_factors.csv");
+    ASSERT_EQ(df.size(), 2u);
+    EXPECT_NEAR(std::stod(row[col("DF_mean_percent")]), std::stod(df[1][3]), 1e-5 * std::stod(df[1][3]));
+    EXPECT_NEAR(std::stod(row[col("DF_median_percent")]), std::stod(df[1][4]), 1e-5 * std::stod(df[1][4]));
+    EXPECT_NEAR(std::stod(row[col("DF_share_at_or_above_2_percent")]), std::stod(df[1][7]), 1e-5);
+    df_mean[row[0]] = std::stod(row[col("DF_mean_percent")]);
+    const json inputs = json::parse(read_text(out / row[0] / "inputs.json"));
+    EXPECT_EQ(inputs.at("command").at(inputs.at("command").size() - 1), "overcast");
+  }
+  EXPECT_GT(df_mean["walls-50"], df_mean["walls-30"]);
+
+  r = lightwell(batch + " --sky overcast", dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("0 solved, 2 up to date"), std::string::npos) << r.output;
+
+  r = lightwell(batch + " --sky overcast --sky-lx 5000", dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 solved, 0 up to date"), std::string::npos) << r.output;
+  const auto half = csv_rows(out / "summary.csv");
+  // The daylight factor does not depend on the sky's brightness; the illuminance halves.
+  for (std::size_t k = 1; k < 3; ++k) {
+    EXPECT_NEAR(std::stod(half[k][col("DF_mean_percent")]), std::stod(rows[k][col("DF_mean_percent")]),
+                1e-6 * std::stod(rows[k][col("DF_mean_percent")]));
+    EXPECT_NEAR(std::stod(half[k][col("E_avg_lx")]), 0.5 * std::stod(rows[k][col("E_avg_lx")]),
+                1e-6 * std::stod(rows[k][col("E_avg_lx")]));
+  }
+
+  // A bad sky fails at once and writes nothing.
+  const fs::path none = dir / "none";
+  r = lightwell("batch " + (dir / "manifest.json").string() + " -o " + none.string() + " --sky cie-16", dir / "log.txt");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--sky: unknown sky \"cie-16\""), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(none));
+}
+
+// `batch --epw`: the year for a scene, its sDA and ASE in the summary as its own
+// annual/summary.csv has them, and the weather file among the inputs, by content.
+TEST_F(DaylightCli, BatchThroughAYearOfWeather) {
+  const fs::path out = dir / "out";
+  const std::string epw = std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw";
+  CliRun r = lightwell("--quiet batch " + (dir / "scene.json").string() + " -o " + out.string() + " --epw " + epw,
+                       dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = csv_rows(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  const auto &h = rows[0], &row = rows[1];
+  ASSERT_EQ(row.size(), h.size());
+  auto at = [&](const std::string &name) { return row[std::size_t(std::find(h.begin(), h.end(), name) - h.begin())]; };
+  EXPECT_EQ(at("status"), "ok");
+  EXPECT_EQ(at("method"), "annual");
+  EXPECT_EQ(at("iterations"), "");
+  EXPECT_EQ(at("E_avg_lx"), "");
+  EXPECT_EQ(at("DF_mean_percent"), "");
+  EXPECT_GT(std::stoi(at("patches")), 50);
+  // annual/summary.csv: grid, points, occupied hours, mean DA, sDA, ASE (4 significant digits).
+  const auto own = csv_rows(out / row[0] / "annual" / "summary.csv");
+  ASSERT_EQ(own.size(), 2u);
+  EXPECT_NEAR(std::stod(at("mean_DA_percent")), std::stod(own[1][3]), 1e-3 * std::stod(own[1][3]));
+  EXPECT_NEAR(std::stod(at("sDA_percent")), std::stod(own[1][4]), 1e-3 * std::stod(own[1][4]));
+  EXPECT_NEAR(std::stod(at("ASE_percent")), std::stod(own[1][5]), 1e-3 * std::stod(own[1][5]) + 1e-9);
+  const json inputs = json::parse(read_text(out / row[0] / "inputs.json"));
+  bool listed = false;
+  for (const auto &f : inputs.at("files")) listed |= f.at("path").get<std::string>().find("tmy_45.000") != std::string::npos;
+  EXPECT_TRUE(listed) << inputs.dump(1);
+  // Without --epw it is another job: solved again.
+  r = lightwell("--quiet batch " + (dir / "scene.json").string() + " -o " + out.string() + " --daylight",
+                dir / "log.txt");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 solved, 0 up to date"), std::string::npos) << r.output;
 }
 
 }  // namespace

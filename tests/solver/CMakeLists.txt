@@ -41,11 +41,6 @@ lightwell_test(daylight_tests daylight_test.cpp)
 target_include_directories(daylight_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(daylight_tests PRIVATE lightwell::solver nlohmann_json::nlohmann_json)
 
-# The side-lit office's daylight factors against Radiance's (tests/reference/daylight).
-lightwell_test(daylight_office_tests daylight_office_test.cpp)
-target_include_directories(daylight_office_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
-target_link_libraries(daylight_office_tests PRIVATE lightwell::solver)
-
 # Annual daylight: the daylight coefficients against direct solves, the LM-83 metrics.
 lightwell_test(annual_tests annual_test.cpp)
 target_include_directories(annual_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)

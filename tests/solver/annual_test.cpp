@@ -160,3 +160,60 @@ TEST(Annual, MetricsUnderAnOpenSky) {
 }
 
 }  // namespace
+
+namespace {
+
+// LM-83's metrics on hours made up to know the answer: 100 points, 10 hours, all occupied
+// but the last. Every point has 400 lx each hour; in hours 0–2, k points get 1500 lx of
+// direct sun (k = 1, 2, 3), so only hour 2 passes the 2 % trigger and closes the blinds.
+TEST(Annual, MetricsAndTheBlindsOnHoursMadeUp) {
+  AnnualGrid g;
+  g.name = "made up";
+  g.positions_m.assign(100, Vec3::Zero());
+  g.normals.assign(100, Vec3::UnitZ());
+  g.hours = 10;
+  g.hourly_lx.assign(100 * 10, 400.0f);
+  g.hourly_sun_lx.assign(100 * 10, 0.0f);
+  for (int h = 0; h < 3; ++h)
+    for (int k = 0; k <= h; ++k) g.hourly_sun_lx[std::size_t(k) * 10 + std::size_t(h)] = 1500.0f;
+  std::vector<std::uint8_t> occupied(10, 1);
+  occupied[9] = 0;
+  AnnualSettings an;
+  an.ase_hours = 1;  // a point with more than one sunny hour counts for ASE
+
+  annual_metrics(g, occupied, an);  // no blinds
+  EXPECT_EQ(g.blinds_closed_hours, 0u);
+  for (std::size_t k = 0; k < 100; ++k) EXPECT_DOUBLE_EQ(g.da[k], 1.0) << k;
+  EXPECT_DOUBLE_EQ(g.sda, 1.0);
+  EXPECT_EQ(g.sun_hours[0], 3);
+  EXPECT_EQ(g.sun_hours[1], 2);
+  EXPECT_EQ(g.sun_hours[2], 1);
+  EXPECT_DOUBLE_EQ(g.ase, 0.02);  // points 0 and 1
+
+  an.blind_transmittance = 0.5;  // closed, 200 lx: below 300 lx at every point
+  annual_metrics(g, occupied, an);
+  EXPECT_EQ(g.blinds_closed_hours, 1u);
+  EXPECT_EQ(std::count(g.blinds_closed.begin(), g.blinds_closed.end(), 1), 1);
+  EXPECT_EQ(g.blinds_closed[2], 1);
+  for (std::size_t k = 0; k < 100; ++k) {
+    EXPECT_DOUBLE_EQ(g.da[k], 8.0 / 9.0) << k;
+    EXPECT_DOUBLE_EQ(g.cda[k], (8 + 200.0 / 300.0) / 9.0) << k;
+  }
+  EXPECT_DOUBLE_EQ(g.ase, 0.02);  // ASE counts the sun with the blinds open
+  // An unoccupied hour closes nothing that counts.
+  g.hourly_sun_lx.assign(100 * 10, 0.0f);
+  for (int k = 0; k < 10; ++k) g.hourly_sun_lx[std::size_t(k) * 10 + 9] = 1500.0f;
+  annual_metrics(g, occupied, an);
+  EXPECT_EQ(g.blinds_closed[9], 1);
+  EXPECT_EQ(g.blinds_closed_hours, 0u);
+  EXPECT_DOUBLE_EQ(g.mean_da, 1.0);
+  // sDA: half the points below 300 lx in 5 of the 9 hours.
+  an.blind_transmittance = 1;
+  for (std::size_t k = 0; k < 50; ++k)
+    for (std::size_t h = 0; h < 5; ++h) g.hourly_lx[k * 10 + h] = 100.0f;
+  annual_metrics(g, occupied, an);
+  EXPECT_DOUBLE_EQ(g.sda, 0.5);
+  EXPECT_DOUBLE_EQ(g.mean_da, 0.5 * (4.0 / 9.0) + 0.5);
+}
+
+}  // namespace

@@ -6,6 +6,7 @@
 #include "lightwell/daylight.h"
 #include "lightwell/meshing.h"
 
+#include "daylight_cases.h"
 #include "scene_builder.h"
 #include "test_support.h"
 
@@ -25,29 +26,7 @@ using namespace lw;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Gauss–Legendre nodes and weights on [-1, 1].
-struct Gauss {
-  std::vector<double> x, w;
-  explicit Gauss(int n) : x(std::size_t(n)), w(std::size_t(n)) {
-    for (int i = 0; i < n; ++i) {
-      double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), pp = 1;
-      for (int it = 0; it < 100; ++it) {
-        double p1 = 1, p2 = 0;
-        for (int j = 0; j < n; ++j) {
-          const double p3 = p2;
-          p2 = p1;
-          p1 = ((2 * j + 1) * z * p2 - j * p3) / (j + 1);
-        }
-        pp = n * (z * p1 - p2) / (z * z - 1);
-        const double dz = p1 / pp;
-        z -= dz;
-        if (std::abs(dz) < 1e-15) break;
-      }
-      x[std::size_t(i)] = z;
-      w[std::size_t(i)] = 2 / ((1 - z * z) * pp * pp);
-    }
-  }
-};
+using Gauss = lwtest::GaussLegendre;
 
 // ∫ f over the upper hemisphere about `up` (cos Z weighted when asked), Gauss–Legendre in Z
 // and the midpoint rule in azimuth.
@@ -168,101 +147,14 @@ TEST(Sky, SceneSkyAndItsErrors) {
   expect_error(R"({"ground_reflectance": 1.5})", "/sky/ground_reflectance", "[0, 1]");
 }
 
-// A black 4 × 4 × 3 m room (z up) with a 1 × 1 m opening: in the middle of its roof, or in
-// the middle of its south wall (y = 0) from 1 to 2 m up. With `tau` > 0 the opening holds a
-// pane of that normal transmittance.
-struct Room {
-  Scene scene;
-  std::array<Vec3, 4> opening;  // corners
-  Vec3 opening_normal;          // into the room
-};
-
-Room black_room(bool roof, double tau) {
-  Room r;
-  Scene &s = r.scene;
-  s.up = Vec3::UnitZ();
-  const int black = test::material(s, "black", Rgb::Zero());
-  const int surf = test::surface(s, "room");
-  const double W = 4, H = 3;
-  auto quad = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d, const Vec3 &in, int mat) { test::quad(s, a, b, c, d, in, surf, mat); };
-  quad({0, 0, 0}, {W, 0, 0}, {W, W, 0}, {0, W, 0}, Vec3::UnitZ(), black);   // floor
-  quad({0, W, 0}, {W, W, 0}, {W, W, H}, {0, W, H}, -Vec3::UnitY(), black);  // north
-  quad({0, 0, 0}, {0, W, 0}, {0, W, H}, {0, 0, H}, Vec3::UnitX(), black);   // west
-  quad({W, 0, 0}, {W, W, 0}, {W, W, H}, {W, 0, H}, -Vec3::UnitX(), black);  // east
-  // The face with the opening, as four rectangles around it.
-  if (roof) {
-    r.opening = {Vec3(1.5, 1.5, H), Vec3(2.5, 1.5, H), Vec3(2.5, 2.5, H), Vec3(1.5, 2.5, H)};
-    r.opening_normal = -Vec3::UnitZ();
-    quad({0, 0, H}, {W, 0, H}, {W, 1.5, H}, {0, 1.5, H}, -Vec3::UnitZ(), black);
-    quad({0, 2.5, H}, {W, 2.5, H}, {W, W, H}, {0, W, H}, -Vec3::UnitZ(), black);
-    quad({0, 1.5, H}, {1.5, 1.5, H}, {1.5, 2.5, H}, {0, 2.5, H}, -Vec3::UnitZ(), black);
-    quad({2.5, 1.5, H}, {W, 1.5, H}, {W, 2.5, H}, {2.5, 2.5, H}, -Vec3::UnitZ(), black);
-    quad({0, 0, 0}, {W, 0, 0}, {W, 0, H}, {0, 0, H}, Vec3::UnitY(), black);  // south
-  } else {
-    r.opening = {Vec3(1.5, 0, 1), Vec3(2.5, 0, 1), Vec3(2.5, 0, 2), Vec3(1.5, 0, 2)};
-    r.opening_normal = Vec3::UnitY();
-    quad({0, 0, 0}, {W, 0, 0}, {W, 0, 1}, {0, 0, 1}, Vec3::UnitY(), black);
-    quad({0, 0, 2}, {W, 0, 2}, {W, 0, H}, {0, 0, H}, Vec3::UnitY(), black);
-    quad({0, 0, 1}, {1.5, 0, 1}, {1.5, 0, 2}, {0, 0, 2}, Vec3::UnitY(), black);
-    quad({2.5, 0, 1}, {W, 0, 1}, {W, 0, 2}, {2.5, 0, 2}, Vec3::UnitY(), black);
-    quad({0, 0, H}, {W, 0, H}, {W, W, H}, {0, W, H}, -Vec3::UnitZ(), black);  // roof
-  }
-  if (tau > 0) {
-    Material pane;
-    pane.name = "pane";
-    pane.diffuse = Rgb::Zero();
-    pane.transmittance = Rgb::Constant(tau);
-    s.materials.push_back(pane);
-    const auto &o = r.opening;
-    quad(o[0], o[1], o[2], o[3], r.opening_normal, int(s.materials.size()) - 1);
-  }
-  return r;
-}
-
-// The reference: ∫ over the opening of L(ω) τ(θ_o) cos θ_p cos θ_o / r² dA, 32 × 32 Gauss–Legendre
-// points (the integrand is smooth over the opening).
-// A vertical opening is split at p's height, where the sky meets the ground (a jump that
-// Gauss–Legendre would not integrate).
-double through_opening(const Room &r, const SkyDistribution &sky, const Vec3 &p, const Vec3 &n, double tau) {
-  const Gauss g(32);
-  const Vec3 o = r.opening[0], eu = r.opening[1] - o, ev = r.opening[3] - o;
-  std::vector<std::pair<double, double>> spans = {{0, 1}};  // of the v parameter
-  if (std::abs(ev.z()) > 1e-12) {
-    const double v = (p.z() - o.z()) / ev.z();
-    if (v > 0 && v < 1) spans = {{0, v}, {v, 1}};
-  }
-  const double area = eu.cross(ev).norm();
-  double e = 0;
-  for (const auto &[v0, v1] : spans)
-    for (std::size_t i = 0; i < g.x.size(); ++i)
-      for (std::size_t k = 0; k < g.x.size(); ++k) {
-        const double v = v0 + (g.x[k] + 1) / 2 * (v1 - v0);
-        const Vec3 y = o + (g.x[i] + 1) / 2 * eu + v * ev;
-        const Vec3 d = y - p;
-        const double r2 = d.squaredNorm();
-        const Vec3 w = d / std::sqrt(r2);
-        const double cp = n.dot(w), co = std::abs(r.opening_normal.dot(w));
-        if (cp <= 0) continue;
-        const double t = tau > 0 ? tau * clear_glass_angular_factor(co) : 1.0;
-        e += g.w[i] * g.w[k] / 4 * (v1 - v0) * area * sky.luminance_cd_m2(w) * t * cp * co / r2;
-      }
-  return e;
-}
+using lwtest::black_room;
+using lwtest::through_opening;
+using Room = lwtest::DaylightRoom;
 
 // The sky component at points under a roof opening and beside a façade opening, for the
 // uniform and the CIE overcast skies, unglazed and glazed (τ_n 0.88), within 1 % of the
 // integral over the opening (TC 5.9–5.12 allow 1 %; here it holds to about 0.1 %).
 TEST(SkyComponent, ThroughRoofAndFacadeOpenings) {
-  struct Point {
-    Vec3 p, n;
-  };
-  const std::vector<Point> under_roof = {{{2, 2, 0}, Vec3::UnitZ()},     {{1, 1, 0}, Vec3::UnitZ()},
-                                         {{0.5, 2, 0.85}, Vec3::UnitZ()}, {{3.5, 3.5, 0.85}, Vec3::UnitZ()},
-                                         {{2, 3.9, 1.5}, -Vec3::UnitY()}};
-  const std::vector<Point> beside_wall = {{{2, 0.5, 0.85}, Vec3::UnitZ()}, {{2, 2, 0.85}, Vec3::UnitZ()},
-                                          {{1, 3.5, 0.85}, Vec3::UnitZ()}, {{3, 1, 0}, Vec3::UnitZ()},
-                                          // facing the window from above its sill: it also sees the ground
-                                          {{2, 3.9, 1.8}, -Vec3::UnitY()}};
   double worst = 0;
   std::uint64_t rays_max = 0;
   for (bool roof : {true, false})
@@ -275,7 +167,7 @@ TEST(SkyComponent, ThroughRoofAndFacadeOpenings) {
         s.cie_type = type;
         s.diffuse_horizontal_lx = 10000;
         const SkyDistribution sky(s, Vec3::UnitZ());
-        for (const Point &pt : roof ? under_roof : beside_wall) {
+        for (const lwtest::DaylightPoint &pt : lwtest::sky_component_points(roof)) {
           std::uint64_t cast = 0;
           const double e = sky_illuminance_lx(sky, rays, pt.p, pt.n, {}, &cast);
           const double want = through_opening(r, sky, pt.p, pt.n, tau);

@@ -8,6 +8,7 @@
 #include "lightwell/meshing.h"
 #include "lightwell/radiosity.h"
 
+#include "analytic.h"
 #include "scene_builder.h"
 
 #include <gtest/gtest.h>
@@ -95,30 +96,6 @@ TEST(Glazing, VisibilityRaysCarryThePanesTransmittance) {
   EXPECT_EQ(opaque.patch_transmittance(0), 0.0);
 }
 
-// Gauss-Legendre nodes and weights on [-1, 1], 16 points.
-struct Gauss16 {
-  std::array<double, 16> x, w;
-  Gauss16() {
-    for (int i = 0; i < 16; ++i) {
-      double z = std::cos(M_PI * (i + 0.75) / 16.5), pp = 0;
-      for (int it = 0; it < 100; ++it) {
-        double p1 = 1, p2 = 0;
-        for (int j = 0; j < 16; ++j) {
-          const double p3 = p2;
-          p2 = p1;
-          p1 = ((2 * j + 1) * z * p2 - j * p3) / (j + 1);
-        }
-        pp = 16 * (z * p1 - p2) / (z * z - 1);
-        const double dz = p1 / pp;
-        z -= dz;
-        if (std::abs(dz) < 1e-15) break;
-      }
-      x[std::size_t(i)] = z;
-      w[std::size_t(i)] = 2 / ((1 - z * z) * pp * pp);
-    }
-  }
-};
-
 // A point source 2 m over a black floor, a pane at 1 m between: E = I cosθ/r² τ(θ) exactly
 // (nothing reflects), at points out to θ = 56°.
 TEST(Glazing, PointSourceThroughAPane) {
@@ -156,7 +133,7 @@ TEST(Glazing, PointSourceThroughAPane) {
 // same at both ends and at the pane).
 TEST(Glazing, LuminousSquareThroughAPane) {
   constexpr double kM = 1000, kH = 2, kRho = 0.5;
-  const Gauss16 g;
+  const lwtest::GaussLegendre g(16);
   auto kernel = [&](double dx, double dz, bool glazed) {
     const double r2 = dx * dx + kH * kH + dz * dz, c = kH / std::sqrt(r2);
     return (glazed ? kTau * clear_glass_angular_factor(c) : 1.0) * c * c / r2 / M_PI;

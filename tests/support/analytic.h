@@ -14,6 +14,30 @@ namespace lwtest {
 using lw::Vec3;
 constexpr double kPi = 3.14159265358979323846;
 
+// Gauss–Legendre nodes and weights on [-1, 1], by Newton's iteration on P_n.
+struct GaussLegendre {
+  std::vector<double> x, w;
+  explicit GaussLegendre(int n) : x(std::size_t(n)), w(std::size_t(n)) {
+    for (int i = 0; i < n; ++i) {
+      double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), pp = 1;
+      for (int it = 0; it < 100; ++it) {
+        double p1 = 1, p2 = 0;
+        for (int j = 0; j < n; ++j) {
+          const double p3 = p2;
+          p2 = p1;
+          p1 = ((2 * j + 1) * z * p2 - j * p3) / (j + 1);
+        }
+        pp = n * (z * p1 - p2) / (z * z - 1);
+        const double dz = p1 / pp;
+        z -= dz;
+        if (std::abs(dz) < 1e-15) break;
+      }
+      x[std::size_t(i)] = z;
+      w[std::size_t(i)] = 2 / ((1 - z * z) * pp * pp);
+    }
+  }
+};
+
 // ---- closed forms (Howell's catalogue, as in analytic.md) ----------------------------
 
 inline double c11_parallel(double a, double b, double c) {

@@ -1,6 +1,6 @@
 # The validation report (docs/validation.md): every analytic and reference case. ctest checks
 # that the committed table still matches a fresh run within each row's tolerance.
-add_executable(lightwell_validate validate.cpp)
+add_executable(lightwell_validate validate.cpp daylight_rows.cpp)
 target_include_directories(lightwell_validate PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(lightwell_validate PRIVATE lightwell::viewer nlohmann_json::nlohmann_json lightwell_warnings)
 target_compile_definitions(lightwell_validate PRIVATE

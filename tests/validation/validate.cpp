@@ -1,7 +1,6 @@
 // lightwell's validation report: every analytic case of shared/reference/analytic.md (form
 // factors, the furnace, CIE 171:2006 TC 5.2, 5.3, 5.4 and 5.8), the Cornell Box against
-// Mitsuba 3, luminaires against Radiance, and daylight (the Perez sky against Radiance, a year
-// under an open sky), as a table of case, quantity, reference, lightwell, error and tolerance. The
+// Mitsuba 3, luminaires against Radiance, and daylight (daylight_rows.cpp), as a table of case, quantity, reference, lightwell, error and tolerance. The
 // solves run by Gauss-Seidel (and the furnace by every dense method), and again hierarchically.
 //
 //   lightwell_validate --markdown docs/validation.md --json docs/validation.json
@@ -11,6 +10,8 @@
 // --check recomputes every row and fails (exit 1) if a row is outside its tolerance, or if
 // the committed value differs from the fresh one by more than the row's tolerance (the
 // committed table is stale). scripts/validate regenerates the files.
+#include "validation.h"
+
 #include "analytic.h"
 #include "cornell_reference.h"
 #include "luminaire_support.h"
@@ -29,10 +30,7 @@
 #include <map>
 #include <sstream>
 
-namespace {
-
-using namespace lw;
-using nlohmann::json;
+namespace lwvalidate {
 
 struct Row {
   std::string group, name, quantity, unit;
@@ -44,13 +42,29 @@ struct Row {
 
 std::vector<Row> rows;
 
+// Checks that are not a number against a reference: each is listed in the report, and a
+// false one fails the run like a row out of its tolerance.
+std::vector<std::pair<std::string, bool>> checks;
+void require(bool holds, const std::string &what) {
+  checks.emplace_back(what, holds);
+  if (!holds) std::fprintf(stderr, "check failed: %s\n", what.c_str());
+}
+
 void add(const std::string &group, const std::string &name, const std::string &quantity, const std::string &unit,
-         double reference, double value, double tolerance, bool relative = true) {
+         double reference, double value, double tolerance, bool relative) {
   rows.push_back({group, name, quantity, unit, reference, value, tolerance, relative});
   const Row &r = rows.back();
   std::fprintf(stderr, "%-14s %-34s %12.6g %12.6g %+9.4f%s %s\n", group.c_str(), name.c_str(), reference, value,
                relative ? 100 * r.error() : r.error(), relative ? "%" : "", r.pass() ? "" : "FAIL");
 }
+
+}  // namespace lwvalidate
+
+namespace {
+
+using namespace lw;
+using namespace lwvalidate;
+using nlohmann::json;
 
 // ---- form factors ------------------------------------------------------------------------
 
@@ -253,6 +267,27 @@ struct ConvergencePoint {
 };
 std::vector<ConvergencePoint> convergence;
 
+// The floor's R/G in its left third over its right third, of a 64 × 64 image.
+double floor_bleeding(const Image &img) {
+  const auto &ref = lwtest::reference();
+  int floor_id = -1;
+  for (std::size_t k = 0; k < ref.names.size(); ++k)
+    if (ref.names[k] == "floor") floor_id = int(k);
+  const int step = ref.mask.width / 64;
+  auto side = [&](bool left) {
+    double r = 0, g = 0;
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        if (int(std::lround(ref.mask.at(x * step + step / 2, y * step + step / 2, 0))) != floor_id) continue;
+        if (left ? x >= 64 / 3 : x < 2 * 64 / 3) continue;
+        r += img.at(x, y, 0);
+        g += img.at(x, y, 1);
+      }
+    return r / g;
+  };
+  return side(true) / side(false);
+}
+
 void cornell() {
   const auto &ref = lwtest::reference();
   for (double h : {0.08, 0.05, 0.035}) {
@@ -285,9 +320,21 @@ void cornell() {
       const Image g64 = lwtest::render(*s.renderer, 64, 16, DiffuseMode::FinalGather);
       add("Cornell Box", "64 x 64 image, interpolated", "relative RMS difference", "", 0, lwtest::relative_rms(i64, ref.radiance64),
           0.05, false);
-      add("Cornell Box", "64 x 64 image, final gather", "relative RMS difference", "", 0, lwtest::relative_rms(g64, ref.radiance64),
-          0.05, false);
+      const double rms_interp = lwtest::relative_rms(i64, ref.radiance64), rms_gather = lwtest::relative_rms(g64, ref.radiance64);
+      add("Cornell Box", "64 x 64 image, final gather", "relative RMS difference", "", 0, rms_gather, 0.05, false);
+      // Final gather recomputes the direct light per pixel, so it must come closer.
+      require(rms_gather < rms_interp, "the 64 x 64 image with final gather is closer to Mitsuba than the interpolated one");
+      // Colour bleeding: the floor's R/G in its left third (by the red wall) over its right
+      // third, against the reference's 64 × 64 image with the mask sampled at every 4th pixel.
+      add("Cornell Box", "floor colour bleeding, 64 x 64", "R/G left third / R/G right third", "",
+          floor_bleeding(ref.radiance64), floor_bleeding(i64), 0.05);
     }
+  }
+  for (std::size_t k = 1; k < convergence.size(); ++k) {
+    char what[160];
+    std::snprintf(what, sizeof what, "the Cornell Box's mean surface error does not grow from %.3g m to %.3g m patches",
+                  convergence[k - 1].max_edge_m, convergence[k].max_edge_m);
+    require(convergence[k].mean_abs <= convergence[k - 1].mean_abs + 1e-3, what);
   }
 }
 
@@ -337,8 +384,12 @@ std::string markdown() {
        "Generated by `scripts/validate` (the `lightwell_validate` program, tests/validation/); do not edit by hand.\n"
        "CI recomputes every row and checks it against its tolerance and against this table.\n\n"
        "The cases: the form-factor closed forms, the furnace and the CIE 171:2006 test cases of\n"
-       "`shared/reference/analytic.md`, and the Cornell Box against Mitsuba 3's path tracer\n"
-       "(tests/reference/, made by `tests/reference/make_cornell_reference.py`). The error is\n"
+       "`shared/reference/analytic.md`, the Cornell Box against Mitsuba 3's path tracer\n"
+       "(tests/reference/, made by `tests/reference/make_cornell_reference.py`), luminaires against\n"
+       "Radiance ([luminaires.md](luminaires.md)), and daylight ([daylight.md](daylight.md)): the\n"
+       "sky component and an obstruction's reflection of CIE 171 TC 5.9–5.13 against integrals\n"
+       "over the openings, the Perez sky against gendaylit and gendaymtx, and a year under an open\n"
+       "sky. The error is\n"
        "relative (lightwell / reference − 1) unless the reference is 0, where it is absolute.\n\n"
        "Each solve runs by Gauss-Seidel (the furnace by every dense method) and again by the\n"
        "hierarchical method (rows marked `hierarchical`, [hierarchical.md](hierarchical.md)), at\n"
@@ -364,6 +415,8 @@ std::string markdown() {
     std::snprintf(buf, sizeof buf, "| %s | %.3f %% | %s |\n", g.c_str(), 100 * r->error(), r->name.c_str());
     o << buf;
   }
+  o << "\n## Further checks\n\n";
+  for (const auto &[what, holds] : checks) o << "- " << (holds ? "holds" : "**FAILS**") << ": " << what << "\n";
   o << "\n## Cornell Box: error against patch size\n\n![error against patch size](validation-convergence.svg)\n\n"
        "| max patch edge | patches | mean error over surfaces | worst surface |\n|---|---|---|---|\n";
   for (const auto &c : convergence) {
@@ -443,62 +496,6 @@ void luminaires() {
 
 // ---- daylight: the Perez sky against Radiance, and a year under an open sky ---------------
 
-void daylight_cases() {
-  const std::string g = "daylight";
-  // gendaylit 2.5 / gendaymtx for twelve hours in all eight ε bins (perez_gendaylit.py):
-  // the worst of each quantity, our value against theirs.
-  std::ifstream in(std::string(LIGHTWELL_REFERENCE_DIR) + "/daylight/perez_gendaylit.txt");
-  struct Worst {
-    double ref = 1, val = 1;
-    void see(double r, double v) {
-      if (std::abs(v / r - 1) > std::abs(val / ref - 1)) ref = r, val = v;
-    }
-  } eps, delta, dn, dh;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    double m, d, h, wdn, wdh, alt, e, dl, p[5], edn, edh_gendaylit, edh;
-    ss >> m >> d >> h >> wdn >> wdh >> alt >> e >> dl >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> edn >> edh_gendaylit >> edh;
-    const PerezSkyConditions c = perez_conditions(wdh, wdn, 90 - alt, day_of_year(2019, int(m), int(d)), 10.974);
-    eps.see(e, c.epsilon);
-    delta.see(dl, c.delta);
-    if (edn > 0) dn.see(edn, c.direct_normal_lx);
-    dh.see(edh, c.diffuse_horizontal_lx);
-  }
-  add(g, "Perez clearness, gendaylit, worst of 12 h", "epsilon", "", eps.ref, eps.val, 0.001);
-  add(g, "Perez brightness, gendaylit, worst of 12 h", "Delta", "", delta.ref, delta.val, 0.005);
-  add(g, "Perez direct normal, gendaylit, worst of 12 h", "E_n", "lx", dn.ref, dn.val, 0.005);
-  add(g, "Perez diffuse horizontal, gendaymtx, worst of 12 h", "E_dh", "lx", dh.ref, dh.val, 0.002);
-  // A year of the bundled weather at a point that sees the whole sky: E_dh + E_n sin(altitude)
-  // every hour (the sun 5° or more up), and its daylight autonomy from the weather alone.
-  const Weather w = read_epw(std::string(LIGHTWELL_DATA_DIR) + "/weather/tmy_45.000_8.000_2005_2016.epw");
-  Scene s;
-  s.up = Vec3(0, 0, 1);
-  const int ground = test::material(s, "ground", Rgb::Constant(0.2));
-  test::quad(s, {-20, -20, 0}, {20, -20, 0}, {20, 20, 0}, {-20, 20, 0}, Vec3(0, 0, 1), test::surface(s, "ground"), ground);
-  s.meshing.max_edge_m = 10;
-  Grid grid;
-  grid.name = "open";
-  grid.points.push_back({Vec3(0, 0, 0.8), Vec3(0, 0, 1)});
-  s.grids.push_back(grid);
-  const PatchMesh mesh = mesh_scene(s);
-  const RayEngine rays(mesh, s.materials);
-  SolveSettings st;
-  st.method = SolveMethod::Hierarchical;
-  const AnnualResult a = annual_daylight(s, mesh, rays, w, st);
-  const AnnualGrid &r = a.grids.at(0);
-  Worst hour;
-  double da = 0;
-  for (std::size_t i = 0; i < w.hours.size(); ++i) {
-    const Sky sky = weather_sky(w, w.hours[i]);
-    const double global = sky.diffuse_horizontal_lx + sky.direct_normal_lx * std::max(0.0, std::sin(sky.sun->altitude_deg * M_PI / 180));
-    if (sky.sun->altitude_deg >= 5 && global > 100) hour.see(global, r.hourly_lx[i]);
-    da += w.hours[i].hour >= 9 && w.hours[i].hour <= 18 && global >= 300;
-  }
-  add(g, "annual, open sky, worst hour (sun 5° up or more)", "E", "lx", hour.ref, hour.val, 0.003);
-  add(g, "annual, open sky, daylight autonomy (300 lx)", "DA", "", da / 3650, r.da[0], 0.002);
-}
-
 int main(int argc, char **argv) {
   std::string md, js, svg, check;
   for (int a = 1; a + 1 < argc; a += 2) {
@@ -520,13 +517,14 @@ int main(int argc, char **argv) {
     cie171(SolveMethod::Hierarchical);
     cornell();
     luminaires();
-    daylight_cases();
+    lwvalidate::daylight_cases();
   } catch (const std::exception &e) {
     std::fprintf(stderr, "lightwell_validate: %s\n", e.what());
     return 1;
   }
   int failures = 0;
   for (const Row &r : rows) failures += !r.pass();
+  for (const auto &c : checks) failures += !c.second;
   if (!md.empty()) write_file_atomic(md, markdown());
   if (!js.empty()) write_file_atomic(js, to_json().dump(1) + "\n");
   if (!svg.empty()) write_file_atomic(svg, svg_plot());

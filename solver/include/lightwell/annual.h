@@ -33,6 +33,15 @@ struct AnnualSettings {
   double ase_threshold_lx = 1000;       // direct sunlight, ASE
   double ase_hours = 250;               // ASE: points that get more for more hours than this
   double tolerance = 1e-4;              // of each right-hand side's solve
+  // LM-83's operable blinds, one group per grid (the windows that light its space): closed for
+  // an hour when more than blind_trigger_share of the grid's points get more than
+  // ase_threshold_lx of direct sunlight. Closed, they act as a neutral screen over the
+  // windows: every point's daylight for that hour times blind_transmittance (a screen passes
+  // sky, ground and sun alike, its openness included; the daylight of a room whose daylight
+  // all enters through its windows is linear in their transmittance). DA, cDA and sDA count
+  // the blinds; ASE, as LM-83 states it, does not. 1: no blinds.
+  double blind_transmittance = 1;
+  double blind_trigger_share = 0.02;
 };
 
 struct AnnualGrid {
@@ -52,9 +61,19 @@ struct AnnualGrid {
   // reaches sda_time_fraction, and whose sun hours pass ase_hours.
   double sda = 0, ase = 0;
   double mean_da = 0;
+  // Per hour, whether the grid's blinds are closed (with blinds: AnnualSettings), and the
+  // occupied hours they are.
+  std::vector<std::uint8_t> blinds_closed;
+  std::size_t blinds_closed_hours = 0;
 };
 
+// The LM-83 metrics of a grid from its hourly illuminance and direct sunlight: the blinds'
+// hours, DA, cDA, sun hours, sDA, ASE and the mean DA. `occupied`: per hour, whether it is in
+// the analysis period.
+void annual_metrics(AnnualGrid &grid, const std::vector<std::uint8_t> &occupied, const AnnualSettings &an);
+
 struct AnnualStats {
+  std::size_t patches = 0;  // of the mesh
   std::size_t sky_patches = 0, direct_patches = 0, sun_patches = 0;  // right-hand sides and bins
   std::size_t occupied_hours = 0, daylit_hours = 0;
   std::uint64_t rays = 0;
@@ -80,7 +99,7 @@ AnnualResult annual_daylight(const Scene &scene, const PatchMesh &mesh, const Ra
 // Writes OUTDIR/annual/: each grid's hourly illuminance as <grid>.npy (float32, points ×
 // hours, lx), <grid>_points.csv (DA, cDA, direct-sun hours per point), <grid>.vtp, a plan of
 // its DA as <grid>_da.svg, and summary.csv; then OUTDIR/report.json. Each file atomically.
-void write_annual(const AnnualResult &r, const std::string &scene_name, const AnnualSettings &an,
+void write_annual(const AnnualResult &r, const Scene &scene, const AnnualSettings &an,
                   const std::string &outdir);
 
 // The electric light off: no lights and no emission (daylight studies). Returns the number of

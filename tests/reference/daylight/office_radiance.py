@@ -7,7 +7,7 @@ converted with obj2rad, its MTL colours become plastic (no specularity), and the
 turned z-up (xform -rx 90). The sky is `gensky 3 21 12 -c` (the CIE overcast sky of 1955, Moon and
 Spencer's, which lightwell calls "moon-spencer"; the date only places a sun it does not use) with a horizontal diffuse illuminance of
 10,000 lx (-B 10000/179) and ground reflectance 0.2, with the usual sky_glow and ground_glow
-sources. rtrace -I -ab 6 -ad 4096 -as 1024 -aa 0.05 -ar 256 -lw 1e-5 (two processes) gives the irradiance
+sources. rtrace -I -ab 12 -ad 4096 -as 1024 -aa 0.05 -ar 256 -lw 1e-5 (two processes) gives the irradiance
 at the work-plane grid of data/office/scene.json, and DF = 179 x (0.265 R + 0.670 G +
 0.065 B) / 10,000 lx. Radiance comes from pyradiance's binaries (pip install pyradiance).
 
@@ -78,7 +78,7 @@ def main():
         pts = grid_points()
         # y up -> z up (xform -rx 90): (x, y, z) -> (x, -z, y); the normal +y -> +z.
         rays = "".join(f"{p[0]} {-p[2]} {p[1]} 0 0 1\n" for p in pts)
-        out = run(["rtrace", "-n", "2", "-h", "-I", "-ab", "6", "-ad", "4096", "-as", "1024", "-aa", "0.05", "-ar", "256",
+        out = run(["rtrace", "-n", "2", "-h", "-I", "-ab", "12", "-ad", "4096", "-as", "1024", "-aa", "0.05", "-ar", "256",
                    "-lw", "1e-5", octree], stdin=rays)
         print("# Radiance (pyradiance %s) daylight factors of data/office under gensky -c, made by office_radiance.py"
               % getattr(pyradiance, "__version__", "?"))
