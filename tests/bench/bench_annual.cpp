@@ -8,7 +8,7 @@
 //
 //   bench_annual [--compare-only] [SCENE [MAX_EDGE_M [HOURS...]]]
 // default: data/office/scene.json at its own max_edge_m, hours 8 10 12 14 16 (EPW hours, each
-// the one ending then; 0 compares none). --compare-only skips the timing of the year and of
+// the one ending then; 0 compares none), 5 points of each grid. --compare-only skips the timing of the year and of
 // one direct solve.
 #include "lightwell/annual.h"
 #include "lightwell/daylight.h"
@@ -131,12 +131,9 @@ int main(int argc, char **argv) {
     Prepared p = prepare(scene_path, max_edge_m);
     const std::vector<std::array<int, 2>> days = {{5, 28}, {4, 23}, {3, 20}};
     const AnnualResult a = annual_daylight(p.scene, p.mesh, *p.rays, w, settings());
-    const AnnualGrid &g = a.grids.at(0);
-    const std::size_t n = g.positions_m.size();
-    const std::vector<std::size_t> pts = {0, n / 4, n / 2, (3 * n) / 4, n - 1};
     double worst = 0, sum = 0;
     int count = 0;
-    std::printf("coefficients against direct solves, %s, 5 points of grid %s:\n", p.scene.name.c_str(), g.name.c_str());
+    std::printf("coefficients against direct solves, %s, 5 points of each grid:\n", p.scene.name.c_str());
     for (std::size_t i = 0; i < w.hours.size(); ++i) {
       const WeatherHour &h = w.hours[i];
       bool chosen = false;
@@ -147,18 +144,22 @@ int main(int argc, char **argv) {
       if (!(s.sky->diffuse_horizontal_lx > 0)) continue;
       const RadiositySolution sol = solve_radiosity(s, p.mesh, *p.rays, settings());
       const FormFactors ff(p.mesh, *p.rays);
-      const GridResult d = grid_illuminance(s, s.grids[0], p.mesh, *p.rays, ff, sol);
-      std::printf("  %02d-%02d hour %2d (sun %5.1f°, ε %5.2f):", h.month, h.day, h.hour, s.sky->sun->altitude_deg,
-                  s.sky->perez_epsilon);
-      for (std::size_t k : pts) {
-        const double want = d.points[k].total_lx(), got = g.hourly_lx[k * g.hours + i];
-        const double rel = got / want - 1;
-        worst = std::max(worst, std::abs(rel));
-        sum += std::abs(rel);
-        ++count;
-        std::printf(" %8.0f lx %+6.2f %%", want, 100 * rel);
+      for (std::size_t gi = 0; gi < a.grids.size(); ++gi) {
+        const AnnualGrid &g = a.grids[gi];
+        const std::size_t n = g.positions_m.size();
+        const GridResult d = grid_illuminance(s, s.grids[gi], p.mesh, *p.rays, ff, sol);
+        std::printf("  %02d-%02d hour %2d (sun %5.1f°, ε %5.2f) %-16s:", h.month, h.day, h.hour,
+                    s.sky->sun->altitude_deg, s.sky->perez_epsilon, g.name.c_str());
+        for (std::size_t k : {std::size_t(0), n / 4, n / 2, (3 * n) / 4, n - 1}) {
+          const double want = d.points[k].total_lx(), got = g.hourly_lx[k * g.hours + i];
+          const double rel = got / want - 1;
+          worst = std::max(worst, std::abs(rel));
+          sum += std::abs(rel);
+          ++count;
+          std::printf(" %8.0f lx %+6.2f %%", want, 100 * rel);
+        }
+        std::printf("\n");
       }
-      std::printf("\n");
     }
     std::printf("  worst %.2f %%, mean |error| %.2f %% over %d values\n", 100 * worst, 100 * sum / std::max(1, count),
                 count);

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 
@@ -51,42 +53,55 @@ Weather days_of(const Weather &w, const std::vector<std::array<int, 2>> &days) {
   return out;
 }
 
-// The full year's version, with every daylit hour of the three days and the single-family
-// home too, is tests/bench/annual_bench.cpp.
-TEST(Annual, CoefficientsMatchDirectSolvesOfTheOffice) {
-  const std::vector<std::array<int, 2>> days = {{5, 28}, {4, 23}, {3, 20}};  // clear, overcast, in between
+// Each day's given hours at the given points of every grid: the coefficients' hourly
+// illuminance against a direct solve with that hour's own Perez sky and sun, within 1 %.
+void compare_with_direct_solves(const Scene &scene, const PatchMesh &mesh, const RayEngine &rays,
+                                const std::vector<std::array<int, 2>> &days, const std::vector<int> &hours,
+                                const std::function<std::vector<std::size_t>(std::size_t)> &points_of) {
   const Weather w = days_of(read_epw(kEpw), days);
-  Office o = office(1.0);
   const SolveSettings st = test::settings(SolveMethod::Hierarchical, 1e-5);
   AnnualSettings an;
-  const AnnualResult a = annual_daylight(o.scene, o.mesh, *o.rays, w, st, an);
-  ASSERT_EQ(a.grids.size(), 1u);
-  const AnnualGrid &g = a.grids[0];
-  std::printf("annual: %zu sky, %zu sun right-hand sides; %zu direct patches\n", a.stats.sky_patches,
-              a.stats.sun_patches, a.stats.direct_patches);
+  const AnnualResult a = annual_daylight(scene, mesh, rays, w, st, an);
+  EXPECT_EQ(a.grids.size(), scene.grids.size());
+  std::printf("annual: %zu patches, %zu sky, %zu sun right-hand sides; %zu direct patches\n", mesh.size(),
+              a.stats.sky_patches, a.stats.sun_patches, a.stats.direct_patches);
   for (const auto &s : a.stats.stages) std::printf("  %-28s %.2f s\n", s.stage.c_str(), s.seconds);
-  // Five points across the work plane: by the window, the middle, the back, the corners.
-  const std::size_t n = g.positions_m.size();
-  const std::vector<std::size_t> pts = {n - 1, n - 5, n / 2, 0, 4};
   double worst = 0;
   for (const auto &d : days)
-    for (int hour : {9, 12, 15}) {
+    for (int hour : hours) {
       const std::size_t i = hour_index(w, d[0], d[1], hour);
-      Scene s = o.scene;
+      Scene s = scene;
       s.sky = weather_sky(w, w.hours[i], an.ground_reflectance, an.north_deg);
-      const RadiositySolution sol = solve_radiosity(s, o.mesh, *o.rays, st);
-      const FormFactors ff(o.mesh, *o.rays);
-      const GridResult direct = grid_illuminance(s, s.grids[0], o.mesh, *o.rays, ff, sol);
-      for (std::size_t k : pts) {
-        const double want = direct.points[k].total_lx(), got = g.hourly_lx[k * g.hours + i];
-        const double rel = got / want - 1;
-        worst = std::max(worst, std::abs(rel));
-        std::printf("%02d-%02d h%02d point %2zu: coefficients %9.1f lx, direct solve %9.1f lx (%+.2f %%)\n", d[0], d[1],
-                    hour, k, got, want, 100 * rel);
-        EXPECT_LT(std::abs(rel), 0.01) << d[0] << "-" << d[1] << " hour " << hour << " point " << k;
+      const RadiositySolution sol = solve_radiosity(s, mesh, rays, st);
+      const FormFactors ff(mesh, rays);
+      for (std::size_t gi = 0; gi < a.grids.size(); ++gi) {
+        const AnnualGrid &g = a.grids[gi];
+        const GridResult direct = grid_illuminance(s, s.grids[gi], mesh, rays, ff, sol);
+        for (std::size_t k : points_of(g.positions_m.size())) {
+          const double want = direct.points[k].total_lx(), got = g.hourly_lx[k * g.hours + i];
+          const double rel = got / want - 1;
+          worst = std::max(worst, std::abs(rel));
+          std::printf("%s %02d-%02d h%02d point %3zu: coefficients %9.1f lx, direct solve %9.1f lx (%+.2f %%)\n",
+                      g.name.c_str(), d[0], d[1], hour, k, got, want, 100 * rel);
+          EXPECT_LT(std::abs(rel), 0.01) << g.name << " " << d[0] << "-" << d[1] << " hour " << hour << " point " << k;
+        }
       }
     }
   std::printf("worst %.2f %%\n", 100 * worst);
+}
+
+// A clear, an overcast and an in-between day of the bundled year.
+const std::vector<std::array<int, 2>> kDays = {{5, 28}, {4, 23}, {3, 20}};
+
+// The full year's version, with every daylit hour of the three days, and real models (the
+// single-family home, the tiny house of model_radiance_grid_views.hbjson), is
+// tests/bench/bench_annual.cpp.
+TEST(Annual, CoefficientsMatchDirectSolvesOfTheOffice) {
+  Office o = office(1.0);
+  // Five points across the work plane: by the window, the middle, the back, the corners.
+  compare_with_direct_solves(o.scene, o.mesh, *o.rays, kDays, {9, 12, 15}, [](std::size_t n) {
+    return std::vector<std::size_t>{n - 1, n - 5, n / 2, 0, 4};
+  });
 }
 
 // Points that see the whole sky (above a ground plane, facing up): each hour's illuminance is
