@@ -97,7 +97,9 @@ private:
     return double(links) * (sizeof(Link) + 2 * sizeof(std::uint32_t)) + double(pool) * sizeof(float);
   }
   void finish(bool converged);
-  void store_groups();           // hs_'s group radiosities from leaf_b_
+  // Each group's mean of per-leaf values, and its first moment, through the transport's pull.
+  void pull_groups(const std::vector<Rgb> &leaf_values, std::vector<Rgb> &mean, std::vector<Eigen::Matrix3d> &moment);
+  void store_groups();  // hs_'s group radiosities from leaf_b_
   void solve_many(const ManyRhs &m);
 
   const Scene &scene_;
@@ -555,14 +557,7 @@ void Solver::finish(bool converged) {
   // Each group's mean radiosity and own exitance, for the grids.
   std::vector<Rgb> e(n);
   for (std::size_t i = 0; i < n; ++i) e[i] = emission_[leaves_[i]];
-  const std::size_t ng = h_->group_count();
-  hs_->group_e.resize(ng);
-  hs_->group_e1.resize(ng);
-  transport_->pull(e);
-  for (std::uint32_t g = 0; g < ng; ++g) {
-    hs_->group_e[g] = transport_->flux(g) / h_->group(g).area_m2;
-    hs_->group_e1[g] = transport_->moment(g);
-  }
+  pull_groups(e, hs_->group_e, hs_->group_e1);
   store_groups();
   hs_->form_factors = st_.form_factors;
   hs_->link_tolerance = tau_;
@@ -662,16 +657,19 @@ void Solver::finish(bool converged) {
 }
 
 
-void Solver::store_groups() {
+void Solver::pull_groups(const std::vector<Rgb> &leaf_values, std::vector<Rgb> &mean,
+                         std::vector<Eigen::Matrix3d> &moment) {
   const std::size_t ng = h_->group_count();
-  hs_->group_b.resize(ng);
-  hs_->group_b1.resize(ng);
-  transport_->pull(leaf_b_);
+  mean.resize(ng);
+  moment.resize(ng);
+  transport_->pull(leaf_values);
   for (std::uint32_t g = 0; g < ng; ++g) {
-    hs_->group_b[g] = transport_->flux(g) / h_->group(g).area_m2;
-    hs_->group_b1[g] = transport_->moment(g);
+    mean[g] = transport_->flux(g) / h_->group(g).area_m2;
+    moment[g] = transport_->moment(g);
   }
 }
+
+void Solver::store_groups() { pull_groups(leaf_b_, hs_->group_b, hs_->group_b1); }
 
 // The same links, other sources: each right-hand side's direct light at the leaves replaces
 // the scene's, and the system is solved again from zero (so each solution is the same whatever
