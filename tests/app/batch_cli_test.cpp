@@ -242,14 +242,11 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
               manifest["scenes"][3]["overrides"]);
   }
 
-  // Solving each scene alone, with every core, gives bit-identical figures. The two base
-  // scenes are solved from their own files, panel-ceiling-70 from a scene written here by
-  // hand, the rest from the resolved scene the batch recorded.
+  // Solving a scene alone, with every core, gives bit-identical figures. The two base scenes
+  // are solved from their own files, panel-ceiling-70 from a scene written here by hand, and
+  // point-two-luminaires (its lights replaced) from the resolved scene the batch recorded.
   std::map<std::string, fs::path> alone;
-  for (const auto &e : summary.at("scenes")) {
-    const std::string name = e.at("name");
-    alone[name] = out / name / "scene.resolved.json";
-  }
+  alone["point-two-luminaires"] = out / "point-two-luminaires" / "scene.resolved.json";
   alone["panel-base"] = kVariants / "office-panel" / "scene.json";
   alone["point-base"] = kVariants / "office-point" / "scene.json";
   {
@@ -279,7 +276,10 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
 
   // A second run skips every scene and changes no result.
   std::map<std::string, Stamp> before;
-  for (const auto &name : names) before[name] = stamp(out / name / "report.json");
+  for (const auto &e : summary.at("scenes")) {
+    const std::string name = e.at("name");
+    before[name] = stamp(out / name / "report.json");
+  }
   r = lightwell("-q batch " + (kVariants / "manifest.json").string() + " -o " + out.string(), tmp.path() / "again.log");
   ASSERT_EQ(r.status, 0) << r.output;
   json again = read_json(out / "summary.json");

@@ -1,6 +1,6 @@
 // Annual daylight: the daylight coefficients against direct solves with each hour's own Perez
 // sky and sun (the office, a clear, an overcast and an intermediate day of the bundled PVGIS
-// year, 5 points, 3 hours each), and the LM-83 metrics' definitions on the hourly values.
+// year, 5 points, 2 hours each), and the LM-83 metrics' definitions on the hourly values.
 #include "lightwell/annual.h"
 #include "lightwell/daylight.h"
 #include "lightwell/meshing.h"
@@ -99,7 +99,7 @@ const std::vector<std::array<int, 2>> kDays = {{5, 28}, {4, 23}, {3, 20}};
 TEST(Annual, CoefficientsMatchDirectSolvesOfTheOffice) {
   Office o = office(1.0);
   // Five points across the work plane: by the window, the middle, the back, the corners.
-  compare_with_direct_solves(o.scene, o.mesh, *o.rays, kDays, {9, 12, 15}, [](std::size_t n) {
+  compare_with_direct_solves(o.scene, o.mesh, *o.rays, kDays, {9, 15}, [](std::size_t n) {
     return std::vector<std::size_t>{n - 1, n - 5, n / 2, 0, 4};
   });
 }

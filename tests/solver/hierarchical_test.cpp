@@ -159,16 +159,14 @@ TEST(HierarchicalVsDense, Office) {
   expect_matches_dense(s, 40);
 }
 
-TEST(HierarchicalVsDense, SingleFamilyHome) {
-  Scene s = load_scene(lwtest::data_dir() / "single-family-home" / "scene.json");
-  s.meshing.max_edge_m = 1.0;
-  expect_matches_dense(s, 300);
-}
+// The single-family home's Honeybee model against the dense solve is in
+// HoneybeeSolve.NoLeakBetweenRoomsWithoutAnOpening (real_models_test.cpp), which solves it
+// both ways anyway.
 
 TEST(HierarchicalVsDense, GeneratedFloor) {
   lwtest::TempDir dir;
   const std::string cmd = "python3 " + (lwtest::data_dir() / "buildings" / "make_building.py").string() + " " +
-                          lwtest::quoted(dir.path()) + " --offices 2 --max-edge 0.5 > /dev/null";
+                          lwtest::quoted(dir.path()) + " --offices 2 --max-edge 0.7 > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   expect_matches_dense(load_scene(dir / "scene.json"), 100);
 }

@@ -234,40 +234,56 @@ std::set<std::string> reachable(const std::vector<Room> &rooms, std::set<std::st
 // 2.4·10⁻⁸ lx (6·10⁻¹⁰ of the lit rooms' 44 lx) behind the house's (30° walls, concave rooms,
 // corners welded at the model's 1 cm tolerance); the hierarchical solve's cluster links leave
 // at most 1.3·10⁻⁶ lx (3·10⁻⁸). The bounds below are 10⁻⁸ and 10⁻⁶ of the lit rooms.
+// The same two solves, in the lit rooms: the hierarchical one against the dense one at the
+// same 1 m patches, point by point within 2 % and each room's Eavg within 1 %, as
+// HierarchicalVsDense checks its scenes (hierarchical_test.cpp).
 TEST(HoneybeeSolve, NoLeakBetweenRoomsWithoutAnOpening) {
-  struct Case {
-    const char *model;
-    SolveMethod method;
-  };
-  for (const Case &c : {Case{"single_family_home.hbjson", SolveMethod::Hierarchical},
-                        Case{"model_radiance_grid_views.hbjson", SolveMethod::Hierarchical},
-                        Case{"model_radiance_grid_views.hbjson", SolveMethod::GaussSeidel},
-                        Case{"single_family_home.hbjson", SolveMethod::GaussSeidel}}) {
+  for (const char *model : {"single_family_home.hbjson", "model_radiance_grid_views.hbjson"}) {
     std::set<std::string> lit;
     {
-      std::ifstream in(kModels / c.model);
+      std::ifstream in(kModels / model);
       const auto rooms = rooms_of(json::parse(in));
       for (std::size_t i = 0; i < rooms.size(); i += 2) lit.insert(rooms[i].id);
     }
-    const Lit r = solve_model(c.model, true, [&](const Room &room) { return lit.count(room.id) > 0; }, c.method);
-    const auto bright = reachable(r.rooms, lit);
-    double lit_mean = 0;
-    for (const Room &room : r.rooms)
-      if (bright.count(room.id)) lit_mean = std::max(lit_mean, r.grids.at(room.id).e_avg_lx);
-    const bool clean = std::string(c.model) == "model_radiance_grid_views.hbjson";
-    const double allowed = (c.method == SolveMethod::GaussSeidel ? (clean ? 0.0 : 1e-8) : 1e-6) * lit_mean;
-    int dark = 0;
-    for (const Room &room : r.rooms) {
-      const GridResult &g = r.grids.at(room.id);
-      if (bright.count(room.id)) {
-        EXPECT_GT(g.e_min_lx, 0.0) << c.model << " " << room.id;
-      } else {
-        ++dark;
-        EXPECT_LE(g.e_max_lx, allowed) << c.model << " " << method_name(c.method) << ": " << room.id
-                                       << " has no light, yet receives some (lit rooms: " << lit_mean << " lx)";
+    std::map<SolveMethod, Lit> by_method;
+    for (SolveMethod method : {SolveMethod::Hierarchical, SolveMethod::GaussSeidel}) {
+      const Lit &r = by_method[method] =
+          solve_model(model, true, [&](const Room &room) { return lit.count(room.id) > 0; }, method);
+      const auto bright = reachable(r.rooms, lit);
+      double lit_mean = 0;
+      for (const Room &room : r.rooms)
+        if (bright.count(room.id)) lit_mean = std::max(lit_mean, r.grids.at(room.id).e_avg_lx);
+      const bool clean = std::string(model) == "model_radiance_grid_views.hbjson";
+      const double allowed = (method == SolveMethod::GaussSeidel ? (clean ? 0.0 : 1e-8) : 1e-6) * lit_mean;
+      int dark = 0;
+      for (const Room &room : r.rooms) {
+        const GridResult &g = r.grids.at(room.id);
+        if (bright.count(room.id)) {
+          EXPECT_GT(g.e_min_lx, 0.0) << model << " " << room.id;
+        } else {
+          ++dark;
+          EXPECT_LE(g.e_max_lx, allowed) << model << " " << method_name(method) << ": " << room.id
+                                         << " has no light, yet receives some (lit rooms: " << lit_mean << " lx)";
+        }
       }
+      EXPECT_GT(dark, 0) << model << ": the test has no dark room";
     }
-    EXPECT_GT(dark, 0) << c.model << ": the test has no dark room";
+    const Lit &h = by_method.at(SolveMethod::Hierarchical), &d = by_method.at(SolveMethod::GaussSeidel);
+    const auto bright = reachable(h.rooms, lit);
+    double worst_point = 0, worst_eavg = 0;
+    std::size_t points = 0;
+    for (const Room &room : h.rooms) {
+      if (!bright.count(room.id)) continue;
+      const GridResult &a = h.grids.at(room.id), &b = d.grids.at(room.id);
+      worst_eavg = std::max(worst_eavg, std::abs(a.e_avg_lx / b.e_avg_lx - 1));
+      for (std::size_t k = 0; k < a.points.size(); ++k, ++points)
+        worst_point = std::max(worst_point, std::abs(a.points[k].total_lx() / b.points[k].total_lx() - 1));
+    }
+    std::printf("%s: hierarchical against dense over %zu points: worst point %.3f %%, worst Eavg %.3f %%\n", model,
+                points, 100 * worst_point, 100 * worst_eavg);
+    EXPECT_GE(points, 100u) << model;
+    EXPECT_LT(worst_point, 0.02) << model << ": grid illuminance, worst point";
+    EXPECT_LT(worst_eavg, 0.01) << model << ": Eavg, worst room";
   }
 }
 
