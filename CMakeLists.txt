@@ -11,6 +11,7 @@ endif()
 
 option(LIGHTWELL_BUILD_TESTS "Build lightwell's unit tests" ON)
 option(LIGHTWELL_BUILD_BENCH "Build lightwell's benchmarks (tests/bench)" ON)
+option(LIGHTWELL_MPI "lightwell batch over MPI, where MPI is found (docs/batch.md, Clusters)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LightwellDependencies)

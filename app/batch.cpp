@@ -468,13 +468,14 @@ std::string summary_csv(const std::vector<SceneOutcome> &scenes) {
 
 void write_summary(const fs::path &outroot, const std::vector<SceneOutcome> &scenes, const json &meta) {
   json j = meta;
-  json counts = {{"ok", 0}, {"failed", 0}, {"skipped", 0}, {"pending", 0}};
+  json counts = {{"ok", 0}, {"failed", 0}, {"skipped", 0}, {"pending", 0}};  // and "running" under MPI
   json list = json::array();
   for (const auto &s : scenes) {
     counts[s.status] = counts.value(s.status, 0) + 1;
     json e = {{"name", s.name}, {"scene", s.scene}, {"status", s.status}};
     if (!s.error.empty()) e["error"] = s.error;
     if (!s.inputs_hash.empty()) e["inputs_hash"] = s.inputs_hash;
+    if (s.rank >= 0) e.update({{"rank", s.rank}, {"host", s.host}, {"dispatched", s.dispatched}});
     if (s.has_figures) {
       e["patches"] = s.patches;
       e["time_s"] = s.time_s;

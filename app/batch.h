@@ -76,7 +76,7 @@ struct GridFigures {
 };
 
 struct SceneOutcome {
-  std::string name, scene, status = "pending";  // ok | failed | skipped (| pending while running)
+  std::string name, scene, status = "pending";  // ok | failed | skipped (| pending, running)
   std::string error;
   bool has_figures = false;  // false for failures: no numbers
   std::size_t patches = 0;
@@ -88,6 +88,11 @@ struct SceneOutcome {
   bool annual = false;  // a year of daylight: no iterations, residual or energy balance
   std::vector<GridFigures> grids;
   std::string inputs_hash;
+  // Under MPI (batch_ranks.cpp): the rank that solved the scene, or is solving it, and its
+  // host; -1 for a batch on one machine.
+  int rank = -1;
+  std::string host;
+  int dispatched = -1;  // under MPI: its place in the order rank 0 handed the scenes out (0: first)
 };
 
 // Fills the figures of `out` from a report.json document.

@@ -45,7 +45,22 @@ struct BatchOptions {
   std::string sky, epw;
   double sky_lx = 0;
   double blinds = -1;  // with --epw: the closed blinds' transmittance; < 0: none
+  // Under MPI: whether every rank sees OUTROOT (each writes its scenes there), or the
+  // results travel back to rank 0 as messages (--no-shared-fs).
+  bool shared_fs = true;
 };
+
+class Cluster;
+
+// Puts a finished result in place of OUTROOT/<name>, atomically: an exchange of the two
+// folders where the file system can, else two renames.
+void commit_result(const fs::path &tmp, const fs::path &final_dir);
+std::string random_suffix();
+std::string utc_now();
+std::string self_executable();
+// What the children run: `solve`, or `daylight` under --sky or through the year of --epw,
+// checked here so that a bad sky or weather file fails the batch before anything is written.
+Command child_command(const BatchOptions &o);
 
 // A child solving one scene.
 struct Running {
@@ -67,11 +82,28 @@ struct Running {
 
 class BatchRun {
 public:
-  explicit BatchRun(const BatchOptions &o) : o_(o) {}
+  // `cluster`: the ranks of an MPI job, or null for a batch on this machine alone.
+  BatchRun(const BatchOptions &o, Cluster *cluster) : o_(o), cluster_(cluster) {}
   int run();
 
 private:
+  void begin();
+  void report_unfinished_run() const;
+  int finish();
+  void install_signals();
+  void restore_signals();
+  void service_children(int wait_ms);
+  // An MPI batch (batch_ranks.cpp): rank 0 schedules the scenes, largest first, and writes
+  // the summary; the other ranks solve them.
+  int run_scheduler();
+  int run_worker();
+  void scheduler_received(int from, const std::string &bytes);
+  void report_to_scheduler(std::size_t i, const std::string &line);
+
   void start_next();
+  // Resolves job i and returns whether it must be solved; records it failed (a scene that
+  // cannot be read) or skipped (up to date) otherwise.
+  bool needs_solving(std::size_t i, Resolved &res);
   void launch(std::size_t i, Resolved res);
   void spawn(Running &r, const fs::path &log);
   void start_render(Running &r);
@@ -99,6 +131,13 @@ private:
   Clock::time_point started_, last_draw_;
   std::vector<double> solve_seconds_;  // wall time of the scenes solved in this run
   std::string started_utc_;
+  int lock_fd_ = -1;
+  struct sigaction old_actions_[5] = {};
+  Cluster *cluster_ = nullptr;
+  bool worker_ = false;             // a rank other than 0: reports to rank 0, writes no summary
+  bool quit_ = false;               // a worker told by rank 0 that the batch is over
+  std::size_t in_flight_ = 0;       // rank 0: scenes sent to the workers and not yet reported
+  nlohmann::json cluster_meta_;     // rank 0: the ranks and hosts, for the summary
 };
 
 }  // namespace batch_run

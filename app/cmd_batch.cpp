@@ -4,6 +4,7 @@
 // and renamed to OUTROOT/<name> once complete; a re-run skips scenes whose inputs hash is
 // unchanged. docs/batch.md describes the command, the manifest and the outputs.
 #include "batch_run.h"
+#include "batch_cluster.h"
 #include "batch.h"
 #include "commands.h"
 
@@ -58,6 +59,7 @@ namespace {
 
 volatile sig_atomic_t g_stop_count = 0;
 int g_wake[2] = {-1, -1};
+const int kSignals[5] = {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE};
 
 extern "C" void on_signal(int sig) {
   const int saved = errno;
@@ -71,6 +73,8 @@ extern "C" void on_signal(int sig) {
   }
   errno = saved;
 }
+
+}  // namespace
 
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
@@ -95,8 +99,6 @@ std::string random_suffix() {
   for (int i = 0; i < 6; ++i) s += digits[rng() % 36];
   return s;
 }
-
-}  // namespace
 
 std::string read_file(const fs::path &p) {
   std::ifstream in(p, std::ios::binary);
@@ -141,7 +143,7 @@ void BatchRun::draw_progress(bool force) {
   last_draw_ = now;
   std::size_t done = 0, failed = 0;
   for (const auto &s : outcomes_) {
-    done += s.status != "pending";
+    done += s.status != "pending" && s.status != "running";
     failed += s.status == "failed";
   }
   std::string text = "batch " + std::to_string(done) + "/" + std::to_string(outcomes_.size());
@@ -154,13 +156,18 @@ void BatchRun::draw_progress(bool force) {
     double mean = 0;
     for (double s : solve_seconds_) mean += s;
     mean /= double(solve_seconds_.size());
-    const std::size_t pending = outcomes_.size() - done - running_.size();
-    double work = double(pending) * mean;
+    // Under MPI, rank 0 has no children of its own: its scenes run on the workers.
+    std::size_t remote = 0;
+    for (const auto &s : outcomes_) remote += s.status == "running";
+    const std::size_t running = running_.size() + remote;
+    const std::size_t pending = outcomes_.size() - done - running;
+    double work = double(pending + remote) * mean;
     // A running scene has the mean left to go, less its time so far, but no less than
     // its own current stage says (a scene larger than the mean).
     for (const auto &r : running_)
       work += std::max({0.0, mean - std::chrono::duration<double>(now - r->start).count(), stage_eta(r->stage)});
-    const double lanes = double(std::max<std::size_t>(1, std::min<std::size_t>(o_.jobs, pending + running_.size())));
+    const std::size_t ranks = cluster_ && cluster_->size() > 1 ? std::size_t(cluster_->size() - 1) : 1;
+    const double lanes = double(std::max<std::size_t>(1, std::min<std::size_t>(o_.jobs * ranks, pending + running)));
     eta = "ETA " + format_seconds(work / lanes);
   }
   std::size_t width = 100;
@@ -175,11 +182,17 @@ void BatchRun::draw_progress(bool force) {
 
 // One line per finished scene on standard output, for logs and terminals alike.
 void BatchRun::record(std::size_t i, const std::string &line) {
+  if (worker_) {
+    report_to_scheduler(i, line);
+    return;
+  }
   clear_progress();
   static const char *pad = "          ";
   const std::string &st = outcomes_[i].status;
-  std::printf("%s%s%s: %s\n", st.c_str(), pad + std::min<std::size_t>(10, st.size()), jobs_[i].name.c_str(),
-              line.c_str());
+  const std::string where =
+      outcomes_[i].rank >= 0 ? " [rank " + std::to_string(outcomes_[i].rank) + ", " + outcomes_[i].host + "]" : "";
+  std::printf("%s%s%s: %s%s\n", st.c_str(), pad + std::min<std::size_t>(10, st.size()), jobs_[i].name.c_str(),
+              line.c_str(), where.c_str());
   std::fflush(stdout);
   write_summary_now(false);
   draw_progress(true);
@@ -194,6 +207,7 @@ void BatchRun::write_summary_now(bool complete) {
                {"threads_per_job", threads_per_job()},
                {"command", command_.name}};
   if (!command_.options.empty()) meta["command_options"] = command_.options;
+  if (!cluster_meta_.is_null()) meta["mpi"] = cluster_meta_;
   if (complete) {
     meta["finished"] = utc_now();
     meta["seconds"] = std::chrono::duration<double>(Clock::now() - started_).count();
@@ -222,11 +236,9 @@ bool up_to_date(const fs::path &final_dir, const std::string &hash, json *report
 
 }  // namespace
 
-void BatchRun::start_next() {
-  const std::size_t i = next_++;
+bool BatchRun::needs_solving(std::size_t i, Resolved &res) {
   const Job &job = jobs_[i];
   SceneOutcome &out = outcomes_[i];
-  Resolved res;
   std::error_code ec;
   try {
     res = resolve(job, command_);
@@ -235,7 +247,7 @@ void BatchRun::start_next() {
     out.status = "failed";
     out.error = e.what();
     record(i, out.error);
-    return;
+    return false;
   }
   out.inputs_hash = res.inputs_hash;
   json report;
@@ -244,8 +256,16 @@ void BatchRun::start_next() {
     read_report(report, out);
     out.status = "skipped";
     record(i, "up to date (inputs unchanged since its last result)");
-    return;
+    return false;
   }
+  return true;
+}
+
+void BatchRun::start_next() {
+  const std::size_t i = next_++;
+  SceneOutcome &out = outcomes_[i];
+  Resolved res;
+  if (!needs_solving(i, res)) return;
   try {
     launch(i, std::move(res));
   } catch (const std::exception &e) {
@@ -286,10 +306,6 @@ void BatchRun::launch(std::size_t i, Resolved res) {
   draw_progress(true);
 }
 
-namespace {
-
-// Puts a finished result in place of OUTROOT/<name>, atomically: an exchange of the two
-// folders where the file system can, else two renames.
 void commit_result(const fs::path &tmp, const fs::path &final_dir) {
   std::error_code ec;
   if (!fs::exists(final_dir, ec)) {
@@ -307,8 +323,6 @@ void commit_result(const fs::path &tmp, const fs::path &final_dir) {
   fs::rename(tmp, final_dir);
   fs::remove_all(old, ec);
 }
-
-}  // namespace
 
 // The next view of a solved scene, rendered by `lightwell render` (the render pass of
 // lightwell/render.h) from the solution in the unfinished folder: images/<view>.exr
@@ -457,8 +471,6 @@ void BatchRun::stop_children() {
   }
 }
 
-// What the children run: `solve`, or `daylight` under --sky or through the year of --epw,
-// checked here so that a bad sky or weather file fails the batch before anything is written.
 Command child_command(const BatchOptions &o) {
   Command c;
   if (!o.daylight && o.sky.empty() && o.sky_lx <= 0 && o.epw.empty() && o.blinds < 0) return c;
@@ -498,7 +510,9 @@ Command child_command(const BatchOptions &o) {
   return c;
 }
 
-int BatchRun::run() {
+// What every batch does first, on one machine or on rank 0: the children's command, the
+// jobs, OUTROOT and its lock, what a killed batch left there, and the signal handlers.
+void BatchRun::begin() {
   started_ = Clock::now();
   started_utc_ = utc_now();
   command_ = child_command(o_);
@@ -507,10 +521,11 @@ int BatchRun::run() {
   fs::create_directories(outroot_);
 
   // One batch at a time per OUTROOT.
-  const int lock = ::open((outroot_ / ".batch.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock < 0) throw std::runtime_error("cannot create " + (outroot_ / ".batch.lock").string());
-  if (::flock(lock, LOCK_EX | LOCK_NB) != 0) {
-    ::close(lock);
+  lock_fd_ = ::open((outroot_ / ".batch.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd_ < 0) throw std::runtime_error("cannot create " + (outroot_ / ".batch.lock").string());
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
     throw std::runtime_error("another lightwell batch is writing to " + outroot_.string());
   }
   // What a killed batch left unfinished: half-solved folders and half-written summaries.
@@ -528,73 +543,127 @@ int BatchRun::run() {
     outcomes_[i].scene = jobs_[i].scene.string();
   }
   show_progress_ = !o_.quiet && Progress::enabled();
+  report_unfinished_run();
+  install_signals();
+}
 
+// A batch that was killed (or whose MPI job died with a worker) left its summary incomplete:
+// says which scenes it was solving, and where. They have no result, so this run solves them.
+void BatchRun::report_unfinished_run() const {
+  json previous;
+  try {
+    previous = read_json_file(outroot_ / "summary.json");
+  } catch (const std::exception &) {
+    return;
+  }
+  if (!previous.is_object() || previous.value("complete", true) || !previous.contains("scenes")) return;
+  std::vector<std::string> lost;
+  for (const auto &e : previous["scenes"]) {
+    if (!e.is_object() || e.value("status", "") != "running") continue;
+    std::string where = e.value("name", "?");
+    if (e.contains("rank")) where += " (rank " + std::to_string(e.value("rank", -1)) + ", " + e.value("host", "?") + ")";
+    lost.push_back(where);
+  }
+  std::string list;
+  for (const auto &l : lost) list += (list.empty() ? "" : ", ") + l;
+  std::fprintf(stderr,
+               "lightwell: the previous batch into %s stopped before it finished (started %s)%s%s; what has no "
+               "result is solved now\n",
+               outroot_.string().c_str(), previous.value("started", "?").c_str(),
+               lost.empty() ? "" : ", while solving ", list.c_str());
+}
+
+void BatchRun::install_signals() {
   if (::pipe2(g_wake, O_CLOEXEC | O_NONBLOCK) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  struct sigaction sa {}, old[5];
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // no SA_RESTART: poll() returns at once
-  const int sigs[5] = {SIGTERM, SIGINT, SIGHUP, SIGCHLD, SIGPIPE};
-  for (int k = 0; k < 4; ++k) sigaction(sigs[k], &sa, &old[k]);
+  for (int k = 0; k < 4; ++k) sigaction(kSignals[k], &sa, &old_actions_[k]);
   // A closed standard output (`lightwell batch ... | head`) must not kill the batch.
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
-  sigaction(SIGPIPE, &ignore, &old[4]);
+  sigaction(SIGPIPE, &ignore, &old_actions_[4]);
   g_stop_signal = 0;
   g_stop_count = 0;
-  write_summary_now(false);
+}
 
+void BatchRun::restore_signals() {
+  for (int k = 0; k < 5; ++k) sigaction(kSignals[k], &old_actions_[k], nullptr);
+  ::close(g_wake[0]);
+  ::close(g_wake[1]);
+  g_wake[0] = g_wake[1] = -1;
+}
+
+// Waits up to `wait_ms` for a child's output or a signal, then passes on a stop request,
+// enforces the timeouts and takes in the children that exited.
+void BatchRun::service_children(int wait_ms) {
+  std::vector<pollfd> fds{{g_wake[0], POLLIN, 0}};
+  for (const auto &r : running_)
+    if (r->pty >= 0) fds.push_back({r->pty, POLLIN, 0});
+  ::poll(fds.data(), fds.size(), wait_ms);
+  char drain[64];
+  while (::read(g_wake[0], drain, sizeof drain) > 0) {
+  }
+  for (auto &r : running_) read_pty(*r);
+  if (g_stop_signal) stop_children();
+
+  // Per-job timeouts: SIGTERM, then SIGKILL after 5 s.
+  const auto now = Clock::now();
+  for (auto &r : running_) {
+    if (o_.timeout_s > 0 && !r->term && now - r->start > std::chrono::duration<double>(o_.timeout_s)) {
+      r->timed_out = true;
+      ::kill(-r->pid, SIGTERM);
+      r->term = true;
+      r->term_sent = now;
+    } else if (r->timed_out && !r->killed && now - r->term_sent > std::chrono::seconds(5)) {
+      ::kill(-r->pid, SIGKILL);
+      r->killed = true;
+    }
+  }
+
+  for (;;) {
+    int st = 0;
+    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+    if (pid <= 0) break;
+    auto it = std::find_if(running_.begin(), running_.end(), [&](const auto &r) { return r->pid == pid; });
+    if (it == running_.end()) continue;
+    std::unique_ptr<Running> r = std::move(*it);
+    running_.erase(it);
+    child_exited(std::move(r), st);
+  }
+}
+
+int BatchRun::run() {
+  if (cluster_ && cluster_->size() > 1) return cluster_->rank() == 0 ? run_scheduler() : run_worker();
+  begin();
+  write_summary_now(false);
   while (true) {
     while (!g_stop_signal && running_.size() < std::size_t(o_.jobs) && next_ < jobs_.size()) start_next();
     if (running_.empty() && (g_stop_signal || next_ >= jobs_.size())) break;
-
-    std::vector<pollfd> fds{{g_wake[0], POLLIN, 0}};
-    for (const auto &r : running_)
-      if (r->pty >= 0) fds.push_back({r->pty, POLLIN, 0});
-    ::poll(fds.data(), fds.size(), 250);
-    char drain[64];
-    while (::read(g_wake[0], drain, sizeof drain) > 0) {
-    }
-    for (auto &r : running_) read_pty(*r);
-    if (g_stop_signal) stop_children();
-
-    // Per-job timeouts: SIGTERM, then SIGKILL after 5 s.
-    const auto now = Clock::now();
-    for (auto &r : running_) {
-      if (o_.timeout_s > 0 && !r->term && now - r->start > std::chrono::duration<double>(o_.timeout_s)) {
-        r->timed_out = true;
-        ::kill(-r->pid, SIGTERM);
-        r->term = true;
-        r->term_sent = now;
-      } else if (r->timed_out && !r->killed && now - r->term_sent > std::chrono::seconds(5)) {
-        ::kill(-r->pid, SIGKILL);
-        r->killed = true;
-      }
-    }
-
-    for (;;) {
-      int st = 0;
-      const pid_t pid = ::waitpid(-1, &st, WNOHANG);
-      if (pid <= 0) break;
-      auto it = std::find_if(running_.begin(), running_.end(), [&](const auto &r) { return r->pid == pid; });
-      if (it == running_.end()) continue;
-      std::unique_ptr<Running> r = std::move(*it);
-      running_.erase(it);
-      child_exited(std::move(r), st);
-    }
+    service_children(250);
     draw_progress(false);
   }
+  return finish();
+}
 
-  for (std::size_t i = next_; i < jobs_.size(); ++i) {
-    outcomes_[i].status = "failed";
-    outcomes_[i].error = std::string("not started: the batch was interrupted by ") + signal_name(g_stop_signal);
+// The summary, complete, and the closing lines; the exit status.
+int BatchRun::finish() {
+  for (auto &out : outcomes_) {
+    if (out.status == "pending") {
+      out.status = "failed";
+      out.error = std::string("not started: the batch was interrupted by ") + signal_name(g_stop_signal);
+    } else if (out.status == "running") {  // rank 0, a worker that did not report in time
+      out.status = "failed";
+      out.error = "unfinished: the batch stopped while rank " + std::to_string(out.rank) + " (" + out.host +
+                  ") was solving it (solved again next time)";
+    }
   }
   clear_progress();
   write_summary_now(true);
-  for (int k = 0; k < 5; ++k) sigaction(sigs[k], &old[k], nullptr);
-  ::close(g_wake[0]);
-  ::close(g_wake[1]);
-  ::close(lock);
+  restore_signals();
+  ::close(lock_fd_);
+  lock_fd_ = -1;
 
   std::size_t ok = 0, skipped = 0, failed = 0;
   for (const auto &s : outcomes_) {
@@ -652,8 +721,12 @@ Action add_batch_command(CLI::App &app) {
   cmd->add_option("--blinds", o->blinds,
                   "With --epw: LM-83's operable blinds as a neutral screen of this transmittance (0…1)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("!--no-shared-fs", o->shared_fs,
+                "Under MPI: the ranks do not share OUTROOT's file system; each solves into its node's temporary "
+                "folder and sends the results to rank 0, which writes them");
   return [o] {
-    BatchRun run(*o);
+    const std::unique_ptr<Cluster> cluster = join_cluster();
+    BatchRun run(*o, cluster.get());
     return run.run();
   };
 }

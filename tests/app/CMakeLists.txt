@@ -10,3 +10,12 @@ add_dependencies(batch_cli_tests lightwell)
 lightwell_test(daylight_cli_tests daylight_cli_test.cpp)
 target_link_libraries(daylight_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(daylight_cli_tests lightwell)
+
+# `lightwell batch` under `mpirun -np 3` on this machine: the summary against the single
+# process's, with and without a shared file system, a crashed solve, a stopped and a killed job.
+if(LIGHTWELL_HAVE_MPI AND LIGHTWELL_MPIEXEC)
+  lightwell_test(batch_mpi_tests batch_mpi_test.cpp)
+  target_link_libraries(batch_mpi_tests PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(batch_mpi_tests PRIVATE LIGHTWELL_MPIEXEC="${LIGHTWELL_MPIEXEC}")
+  add_dependencies(batch_mpi_tests lightwell)
+endif()

@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Benchmarks of `lightwell batch`.
 #
-#   tests/bench/bench_batch.sh [large|small|all] [LIGHTWELL_BINARY]
+#   tests/bench/bench_batch.sh [large|small|mpi|all] [LIGHTWELL_BINARY]
 #
 # small: the ten bundled variants (data/buildings/variants/manifest.json) solved as
 #        --jobs 2 --threads-per-job 1 and as --jobs 1 --threads-per-job 2; prints each
 #        wall time, the throughput (scenes per minute) and the ratio of the two.
+# mpi:   the ten variants under `mpirun -np 1`, 2 and 3 (one thread per job; rank 0 only
+#        schedules once there are workers), beside the single-process batch with --jobs 1
+#        and 2; prints a throughput table, each a median of REPEAT runs (default 3), and
+#        checks that every summary has the figures of --jobs 1.
 # large: the generated ~52,000-patch floor (make_building.py --offices 8 --max-edge 0.42)
 #        as a batch of one; prints its patches, time per stage and peak memory (from
 #        report.json). Slow: many minutes, more while the progressive solver is slow.
@@ -73,9 +77,51 @@ if s["status"] in ("ok", "skipped"):
 EOF
 }
 
+mpi() {
+  local manifest="$root/data/buildings/variants/manifest.json" repeat="${REPEAT:-3}" t0 t1 k
+  local mpirun=(mpirun --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none)
+  command -v mpirun > /dev/null || { echo "bench_batch: no mpirun" >&2; exit 2; }
+  echo "== 10 small variants over MPI ($manifest), median of $repeat"
+  : > "$work/mpi.times"
+  for k in $(seq "$repeat"); do
+    for run in "plain 1" "plain 2" "mpi 1" "mpi 2" "mpi 3"; do
+      set -- $run
+      t0=$(now)
+      if [ "$1" = plain ]; then
+        "$bin" -q batch "$manifest" -o "$work/$1$2" --jobs "$2" --threads-per-job 1 --force > "$work/$1$2.log"
+      else
+        "${mpirun[@]}" -np "$2" "$bin" -q batch "$manifest" -o "$work/$1$2" --threads-per-job 1 --force > "$work/$1$2.log"
+      fi
+      t1=$(now)
+      echo "$1 $2 $(secs "$t0" "$t1")" >> "$work/mpi.times"
+    done
+  done
+  python3 - "$work" <<'EOF'
+import csv, statistics, sys
+work = sys.argv[1]
+times = {}
+for line in open(work + "/mpi.times"):
+    kind, n, wall = line.split()
+    times.setdefault((kind, int(n)), []).append(float(wall))
+def figures(tag):
+    rows = list(csv.reader(open("%s/%s/summary.csv" % (work, tag))))
+    return [r[:4] + r[6:] for r in rows]  # without time_s and peak_memory_mib
+base = statistics.median(times[("plain", 1)])
+print("%-24s %8s %9s %12s %9s" % ("run (1 thread per job)", "solvers", "wall s", "scenes/min", "speed-up"))
+for (kind, n), walls in sorted(times.items(), key=lambda kv: (kv[0][0] != "plain", kv[0][1])):
+    wall = statistics.median(walls)
+    label = "batch --jobs %d" % n if kind == "plain" else "mpirun -np %d batch" % n
+    solvers = n if kind == "plain" else max(1, n - 1)
+    same = figures("%s%d" % (kind, n)) == figures("plain1")
+    print("%-24s %8d %9.1f %12.2f %9.2f%s" % (label, solvers, wall, 600 / wall, base / wall,
+          "" if same else "  (summary differs from --jobs 1!)"))
+EOF
+}
+
 case "$what" in
   small) small ;;
   large) large ;;
-  all) small; large ;;
-  *) echo "usage: bench_batch.sh [large|small|all] [LIGHTWELL_BINARY]" >&2; exit 2 ;;
+  mpi) mpi ;;
+  all) small; mpi; large ;;
+  *) echo "usage: bench_batch.sh [large|small|mpi|all] [LIGHTWELL_BINARY]" >&2; exit 2 ;;
 esac
