@@ -4,12 +4,24 @@ include(GoogleTest)
 # Test data: bundled scenes and the shared reference folder.
 set(LIGHTWELL_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 
+# One precompiled header for every test: GoogleTest, nlohmann::json and the standard
+# library, parsed once instead of in each of some forty translation units. It takes 5.5 of
+# batch_cli_test.cpp's 25.8 s; the targets reuse it (REUSE_FROM), since they share its flags.
+add_library(lightwell_test_pch OBJECT support/pch.cpp)
+target_link_libraries(lightwell_test_pch PRIVATE GTest::gtest nlohmann_json::nlohmann_json lightwell_warnings)
+target_compile_options(lightwell_test_pch PRIVATE $<$<CONFIG:Release>:-O1>)
+target_precompile_headers(lightwell_test_pch PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <algorithm> <cmath> <cstdio> <filesystem> <fstream> <functional> <map>
+  <memory> <set> <sstream> <string> <vector>)
+
 function(lightwell_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main lightwell_warnings)
   # The tests' own code only drives the libraries, which keep their -O3: -O1 compiles it in
   # about 60 % of the time (16.6 s against 9.9 s for annual_test.cpp), a minute off CI's build.
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  target_precompile_headers(${name} REUSE_FROM lightwell_test_pch)
+  target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
     LIGHTWELL_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference"

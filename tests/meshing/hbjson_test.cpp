@@ -164,7 +164,9 @@ TEST(Honeybee, AperturesAreGlazed) {
     EXPECT_NEAR(g.specular[0], 0.0616, 2e-4);  // a pane's normal reflectance at n = 1.52
     EXPECT_EQ(g.diffuse.maxCoeff(), 0.0);
     for (const auto &t : s.triangles)
-      if (s.surfaces[t.surface].name == "window") EXPECT_GT(normal(t).y(), 0.99);  // into the room
+      if (s.surfaces[t.surface].name == "window") {
+        EXPECT_GT(normal(t).y(), 0.99);  // into the room
+      }
   }
   {
     json m = box_model(1, "Meters");
@@ -243,7 +245,9 @@ TEST(Honeybee, ModifiersBecomeMaterials) {
       EXPECT_NEAR(d[1], 0.27, 1e-12);
       EXPECT_NEAR(d[2], 0.18, 1e-12);
     }
-    if (name == "floor") EXPECT_EQ(s.materials[t.material].name, "generic_floor_0.20");
+    if (name == "floor") {
+      EXPECT_EQ(s.materials[t.material].name, "generic_floor_0.20");
+    }
   }
 }
 

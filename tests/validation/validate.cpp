@@ -511,13 +511,21 @@ int main(int argc, char **argv) {
   }
   Progress::set_enabled(false);
   try {
-    form_factors();
-    furnace();
-    cie171(SolveMethod::GaussSeidel);
-    cie171(SolveMethod::Hierarchical);
-    cornell();
-    luminaires();
-    lwvalidate::daylight_cases();
+    // Each section's wall time goes to stderr, for whoever keeps the suite's time down.
+    const std::pair<const char *, std::function<void()>> sections[] = {
+        {"form factors", form_factors},
+        {"furnace", furnace},
+        {"CIE 171, Gauss-Seidel", [] { cie171(SolveMethod::GaussSeidel); }},
+        {"CIE 171, hierarchical", [] { cie171(SolveMethod::Hierarchical); }},
+        {"Cornell Box", cornell},
+        {"luminaires", luminaires},
+        {"daylight", lwvalidate::daylight_cases}};
+    for (const auto &[name, run] : sections) {
+      const auto t0 = std::chrono::steady_clock::now();
+      run();
+      std::fprintf(stderr, "section %-24s %6.1f s\n", name,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
   } catch (const std::exception &e) {
     std::fprintf(stderr, "lightwell_validate: %s\n", e.what());
     return 1;
