@@ -356,6 +356,7 @@ Resolved resolve(const Job &job, const Command &command) {
   // same files is the same input).
   Sha256 h;
   h.update("lightwell batch inputs 1\n");
+  h.update("lightwell " LIGHTWELL_VERSION "\n");  // another version of the solver: another result
   h.update("scene " + r.scene_sha256 + (obj ? " obj" : " json") + "\n");
   h.update("overrides " + job.overrides.dump() + "\n");
   h.update("render " + (job.render ? json(*job.render).dump() : std::string("null")) + "\n");

@@ -58,8 +58,7 @@ struct Command {
 
 // Reads the scene file and everything it references. Throws InputError (a malformed
 // scene, a missing geometry or MTL file, an override or view that does not fit). The inputs
-// hash covers `command` too, unless it is a plain `solve` (the hash of a plain solve is the
-// same as before commands existed, so that earlier results stay up to date).
+// hash covers lightwell's version, and `command` unless it is a plain `solve`.
 Resolved resolve(const Job &job, const Command &command = {});
 
 // The figures of one grid, and of one scene, as the summary lists them.

@@ -96,7 +96,6 @@ void BatchRun::spawn(Running &r, const fs::path &log) {
   argv.push_back(nullptr);
   const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   const pid_t parent = ::getpid();
-  const rlim_t mem = o_.memory_limit_gib > 0 ? rlim_t(o_.memory_limit_gib * 1073741824.0) : RLIM_INFINITY;
   const int log_fd = r.log_fd;
 
   const pid_t pid = ::fork();
@@ -124,10 +123,6 @@ void BatchRun::spawn(Running &r, const fs::path &log) {
     if (devnull >= 0) ::dup2(devnull, 0);
     ::dup2(log_fd, 1);
     ::dup2(slave >= 0 ? slave : log_fd, 2);
-    if (mem != RLIM_INFINITY) {
-      rlimit rl{mem, mem};
-      ::setrlimit(RLIMIT_AS, &rl);
-    }
     ::execv(argv[0], argv.data());
     const char msg[] = "lightwell: error: cannot run the lightwell executable\n";
     if (::write(2, msg, sizeof msg - 1) < 0) _exit(127);
@@ -189,6 +184,12 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
   if (r.interrupted)
     return std::string("interrupted by ") + signal_name(g_stop_signal) + " before it finished (solved again next time)";
   if (r.timed_out) return "timed out after " + format_seconds(o_.timeout_s) + " (--timeout)";
+  if (r.over_memory) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "used more than its memory limit: %.2f GiB resident, over --memory-limit %g GiB",
+                  r.resident_gib, o_.memory_limit_gib);
+    return std::string(r.rendering ? "render of view \"" + r.resolved.render_views[r.renders_done] + "\": " : "") + buf;
+  }
   const std::string log = read_file(r.tmp / (r.rendering ? "render.log" : "solve.log"));
   std::string error, last;
   std::istringstream in(log);
@@ -218,14 +219,28 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
   const std::string resolved = (r.tmp / "scene.resolved.json").string();
   const std::string named = job.scene.string() + (job.overrides.empty() ? "" : " (with its overrides)");
   for (std::size_t at; (at = msg.find(resolved)) != std::string::npos;) msg.replace(at, resolved.size(), named);
-  if (o_.memory_limit_gib > 0 && (msg.find("bad_alloc") != std::string::npos ||
-                                  msg.find("memory") != std::string::npos || WIFSIGNALED(st)))
-  {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, " (the job's memory limit is %g GiB, --memory-limit)", o_.memory_limit_gib);
-    msg += buf;
-  }
   return msg;
+}
+
+// --memory-limit: each child's resident memory (/proc/PID/statm), looked at every pass of
+// the loop (10 times a second while a limit is set). A child over it is killed, and its
+// scene fails with the figure. Resident, not virtual: Embree and TBB reserve address space
+// that they never touch (a 210 MiB solve of the Cornell Box holds 742 MiB of it).
+void BatchRun::enforce_memory_limit() {
+  if (o_.memory_limit_gib <= 0) return;
+  static const double page_gib = double(::sysconf(_SC_PAGESIZE)) / 1073741824.0;
+  for (auto &r : running_) {
+    if (r->killed) continue;
+    std::ifstream statm("/proc/" + std::to_string(r->pid) + "/statm");
+    double size = 0, resident = 0;
+    if (!(statm >> size >> resident)) continue;  // it has just exited
+    r->resident_gib = resident * page_gib;
+    if (r->resident_gib > o_.memory_limit_gib) {
+      r->over_memory = true;
+      ::kill(-r->pid, SIGKILL);
+      r->killed = true;
+    }
+  }
 }
 
 }  // namespace lw::app::batch_run

@@ -38,7 +38,7 @@ struct BatchOptions {
   int jobs = 1;
   int threads_per_job = 0;  // 0: the cores shared out among the jobs
   bool force = false, quiet = false, render = false;
-  double memory_limit_gib = 0;  // per job, address space (RLIMIT_AS); 0: none
+  double memory_limit_gib = 0;  // per job, resident memory (polled); 0: none
   double timeout_s = 0;         // per job; 0: none
   // `lightwell daylight` for every scene: its own sky, --sky's, or the year of --epw.
   bool daylight = false;
@@ -73,6 +73,8 @@ struct Running {
   Clock::time_point start;
   Clock::time_point term_sent;
   bool term = false, killed = false, timed_out = false, interrupted = false;
+  bool over_memory = false;  // killed for its resident memory (--memory-limit)
+  double resident_gib = 0;   // the child's resident memory when it was last looked at
   Resolved resolved;
   std::vector<std::string> argv;    // the running child's command
   std::vector<std::string> solve_argv;
@@ -93,6 +95,7 @@ private:
   void install_signals();
   void restore_signals();
   void service_children(int wait_ms);
+  void enforce_memory_limit();
   // An MPI batch (batch_ranks.cpp): rank 0 schedules the scenes, largest first, and writes
   // the summary; the other ranks solve them.
   int run_scheduler();

@@ -404,6 +404,7 @@ void BatchRun::commit(Running &r) {
                  {"overrides", job.overrides},
                  {"files", files},
                  {"inputs_hash", r.resolved.inputs_hash},
+                 {"lightwell_version", LIGHTWELL_VERSION},
                  {"solve_count", solve_count},
                  {"solved_at", utc_now()},
                  {"wall_seconds", seconds},
@@ -607,6 +608,7 @@ void BatchRun::service_children(int wait_ms) {
   }
   for (auto &r : running_) read_pty(*r);
   if (g_stop_signal) stop_children();
+  enforce_memory_limit();
 
   // Per-job timeouts: SIGTERM, then SIGKILL after 5 s.
   const auto now = Clock::now();
@@ -641,7 +643,7 @@ int BatchRun::run() {
   while (true) {
     while (!g_stop_signal && running_.size() < std::size_t(o_.jobs) && next_ < jobs_.size()) start_next();
     if (running_.empty() && (g_stop_signal || next_ >= jobs_.size())) break;
-    service_children(250);
+    service_children(o_.memory_limit_gib > 0 ? 100 : 250);
     draw_progress(false);
   }
   return finish();
@@ -704,7 +706,8 @@ Action add_batch_command(CLI::App &app) {
   cmd->add_flag("--force", o->force, "Solve every scene again, even those whose inputs are unchanged");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress line (one line per finished scene still goes to stdout)");
   cmd->add_flag("--render", o->render, "Render every view of every scene (where the manifest does not say)");
-  cmd->add_option("--memory-limit", o->memory_limit_gib, "Address-space limit of each job in GiB (RLIMIT_AS)")
+  cmd->add_option("--memory-limit", o->memory_limit_gib,
+                  "Resident memory each job may use, in GiB; a job over it is killed and its scene failed")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--timeout", o->timeout_s, "Seconds a job may run before it is stopped and failed")
       ->check(CLI::PositiveNumber);

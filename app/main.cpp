@@ -17,7 +17,7 @@ int main(int argc, char **argv) {
   app.require_subcommand(1);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "No progress lines")->trigger_on_parse();
-  app.set_version_flag("--version", std::string("lightwell 0.1.0 (Embree ") + lw::ray_engine_version() + ", " +
+  app.set_version_flag("--version", std::string("lightwell " LIGHTWELL_VERSION " (Embree ") + lw::ray_engine_version() + ", " +
                                         lw::image_library_versions() + ")");
   std::map<const CLI::App *, lw::app::Action> actions;
   auto reg = [&](lw::app::Action a) { actions[app.get_subcommands({}).back()] = std::move(a); };

@@ -14,7 +14,15 @@ target_precompile_headers(lightwell_test_pch PRIVATE
   <gtest/gtest.h> <nlohmann/json.hpp> <algorithm> <cmath> <cstdio> <filesystem> <fstream> <functional> <map>
   <memory> <set> <sstream> <string> <vector>)
 
+# lightwell_test(NAME [COST SECONDS] SOURCES...). COST: about how long the binary's slowest
+# tests take, so that ctest starts them first even in a fresh clone, which has no timings
+# of earlier runs (CTestCostData.txt): else they come last and leave a core idle at the end.
 function(lightwell_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "COST" "")
+  set(ARGN ${arg_UNPARSED_ARGUMENTS})
+  if(NOT arg_COST)
+    set(arg_COST 0)
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main lightwell_warnings)
   # The tests' own code only drives the libraries, which keep their -O3: -O1 compiles it in
@@ -27,7 +35,7 @@ function(lightwell_test name)
     LIGHTWELL_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference"
     LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${arg_COST})
 endfunction()
 
 add_subdirectory(meshing)

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -227,7 +228,9 @@ void finish_scene(Scene &scene) {
     Eigen::AlignedBox3d box;
     for (const auto &t : scene.triangles)
       for (const auto &p : t.p) box.extend(p);
-    const std::size_t cut = cut_coplanar_overlaps(scene, std::max(1e-9, 1e-6 * box.diagonal().norm()));
+    // Coplanar within rounding: 10⁻⁶ of the scene's size, but never over 1 mm, so that a floor
+    // 1 cm above a ground plane 10 km across is not taken for a face drawn on the ground.
+    const std::size_t cut = cut_coplanar_overlaps(scene, std::clamp(1e-6 * box.diagonal().norm(), 1e-9, 1e-3));
     if (cut)
       scene.warnings.push_back(scene.source.string() + ": " + std::to_string(cut) +
                                " faces lay under later coplanar faces (a window drawn on its wall, a face drawn "
@@ -257,13 +260,25 @@ void finish_scene(Scene &scene) {
                          (scene.dropped_degenerate ? " (" + std::to_string(scene.dropped_degenerate) +
                                                          " degenerate faces were dropped)"
                                                    : std::string()));
+  Eigen::AlignedBox3d box;
   for (const auto &t : scene.triangles) {
-    for (const auto &p : t.p)
+    for (const auto &p : t.p) {
       if (p.cwiseAbs().maxCoeff() > 1e7)
         throw InputError(scene.source.string(), json ? "/geometry" : "",
                          "a vertex lies more than 10,000 km from the origin: check the scale "
                          "(lengths are in metres)");
+      box.extend(p);
+    }
   }
+  // The ray engine works in single precision about the scene's centre. Across 1,000 km a
+  // room on a ground plane solves as alone; across 4,000 km 7 % of its light leaked past a
+  // ground 1 cm below its floor, across 14,000 km a third: Embree's float ray tests near
+  // vertices millions of metres away err by decimetres.
+  if (const double across_m = box.diagonal().norm(); across_m > 2e6)
+    throw InputError(scene.source.string(), json ? "/geometry" : "",
+                     "the scene is " + std::to_string(long(across_m / 1000)) +
+                         " km across (its bounds' diagonal), over the 2,000 km that single-precision ray tests "
+                         "resolve to the centimetre: a site of a few kilometres around the buildings is plenty");
 }
 
 // MTL-sourced values are checked once the scene's overrides are applied, so that a scene

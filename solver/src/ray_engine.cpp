@@ -106,7 +106,9 @@ struct RayEngine::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   Options options;
-  double epsilon = 0, diagonal = 0;
+  // ε (m): the largest offset anywhere in the scene (epsilon_m()), and the relative one; the
+  // offset at a point is eps(p), which grows with its distance from the origin.
+  double epsilon = 0, relative_epsilon = 0, diagonal = 0;
   // Embree holds floats relative to the centre of the scene's bounds, so that a model
   // georeferenced 10⁵–10⁶ m from the origin keeps the precision of one at the origin.
   Vec3 origin{0, 0, 0};
@@ -153,6 +155,13 @@ struct RayEngine::Impl {
 
   void count(std::uint64_t n) const { counters.local().n += n; }
 
+  // The offset at p: the relative ε, but never below 64 float ulps of p's own coordinates.
+  // Local, not the scene's largest coordinate: a ground plane 5,000 km across must not push
+  // the rays of a room at its centre 38 m off their walls.
+  double eps(const Vec3 &p) const {
+    return std::max(relative_epsilon, kEpsilonUlps * double(FLT_EPSILON) * (p - origin).cwiseAbs().maxCoeff());
+  }
+
   // One occlusion ray between already offset ends: the fraction of light that passes.
   double transmitted(const Vec3 &o, const Vec3 &e) const { return occlusion(o, e - o, 1.0f - kShadowEpsilon); }
 
@@ -162,7 +171,7 @@ struct RayEngine::Impl {
     rtcInitIntersectContext(&ctx.context);
     ctx.tau_n = tau_n.data();
     const double length = d.norm();
-    ctx.dt = length > 0 ? float(std::max(epsilon / length, 1e-6)) : 1.0f;  // ε along the ray
+    ctx.dt = length > 0 ? float(std::max(eps(o) / length, 1e-6)) : 1.0f;  // ε along the ray
     RTCRay ray;
     ray.org_x = float(o.x() - origin.x());
     ray.org_y = float(o.y() - origin.y());
@@ -260,8 +269,8 @@ RayEngine::RayEngine(const PatchMesh &mesh, const std::vector<Material> &materia
   m.check("rtcCommitScene");
 
   m.diagonal = mesh.patches().empty() ? 0.0 : box.diagonal().norm();
-  const double relative = std::clamp(options.epsilon_relative * m.diagonal, kEpsilonMin_m, kEpsilonMax_m);
-  m.epsilon = std::max(relative, kEpsilonUlps * double(FLT_EPSILON) * max_coord);
+  m.relative_epsilon = std::clamp(options.epsilon_relative * m.diagonal, kEpsilonMin_m, kEpsilonMax_m);
+  m.epsilon = std::max(m.relative_epsilon, kEpsilonUlps * double(FLT_EPSILON) * max_coord);
 }
 
 RayEngine::~RayEngine() = default;
@@ -271,18 +280,16 @@ double RayEngine::scene_diagonal_m() const { return impl_->diagonal; }
 
 double RayEngine::visibility(const Vec3 &p, const Vec3 &n_p, const Vec3 &q, const Vec3 &n_q) const {
   impl_->count(1);
-  const double e = impl_->epsilon;
-  return impl_->transmitted(p + e * n_p, q + e * n_q);
+  return impl_->transmitted(p + impl_->eps(p) * n_p, q + impl_->eps(q) * n_q);
 }
 
 int RayEngine::visibility_many(const Vec3 *p, const Vec3 &n_p, const Vec3 *q, const Vec3 &n_q, int count,
                                float *vis) const {
   if (count <= 0) return 0;
   impl_->count(std::uint64_t(count));
-  const Vec3 dp = impl_->epsilon * n_p, dq = impl_->epsilon * n_q;
   int seen = 0;
   for (int k = 0; k < count; ++k) {
-    vis[k] = float(impl_->transmitted(p[k] + dp, q[k] + dq));
+    vis[k] = float(impl_->transmitted(p[k] + impl_->eps(p[k]) * n_p, q[k] + impl_->eps(q[k]) * n_q));
     seen += vis[k] > 0;
   }
   return seen;
@@ -290,7 +297,7 @@ int RayEngine::visibility_many(const Vec3 *p, const Vec3 &n_p, const Vec3 *q, co
 
 double RayEngine::visibility_towards(const Vec3 &p, const Vec3 &n_p, const Vec3 &dir) const {
   impl_->count(1);
-  return impl_->occlusion(p + impl_->epsilon * n_p, dir, std::numeric_limits<float>::infinity());
+  return impl_->occlusion(p + impl_->eps(p) * n_p, dir, std::numeric_limits<float>::infinity());
 }
 
 double RayEngine::patch_transmittance(int i) const {
@@ -342,7 +349,6 @@ std::uint64_t RayEngine::cast_random_segments(std::uint64_t n, std::uint64_t see
   if (m.patches == 0 || n == 0) return 0;
   constexpr std::uint64_t kBlock = 4096;  // rays per independently seeded block
   const std::uint64_t blocks = (n + kBlock - 1) / kBlock;
-  const double e = m.epsilon;
   return tbb::parallel_reduce(
       tbb::blocked_range<std::uint64_t>(0, blocks), std::uint64_t(0),
       [&](const tbb::blocked_range<std::uint64_t> &r, std::uint64_t seen) {
@@ -358,7 +364,7 @@ std::uint64_t RayEngine::cast_random_segments(std::uint64_t n, std::uint64_t see
             const Vec3 d = q - p;
             const Vec3 np = d.dot(a.normal) >= 0 ? a.normal : Vec3(-a.normal);
             const Vec3 nq = d.dot(c.normal) <= 0 ? c.normal : Vec3(-c.normal);
-            seen += m.transmitted(p + e * np, q + e * nq) > 0 ? 1 : 0;
+            seen += m.transmitted(p + m.eps(p) * np, q + m.eps(q) * nq) > 0 ? 1 : 0;
           }
         }
         return seen;

@@ -2,19 +2,19 @@
 
 # `lightwell batch` end to end: the bundled building variants, broken scenes, a killed and
 # resumed batch, an edited OBJ (about a minute on two cores).
-lightwell_test(batch_cli_tests batch_cli_test.cpp)
+lightwell_test(batch_cli_tests COST 80 batch_cli_test.cpp)
 target_link_libraries(batch_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(batch_cli_tests lightwell)
 
 # `lightwell daylight` end to end: daylight factors of a roof-lit room, and bad skies.
-lightwell_test(daylight_cli_tests daylight_cli_test.cpp)
+lightwell_test(daylight_cli_tests COST 50 daylight_cli_test.cpp)
 target_link_libraries(daylight_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(daylight_cli_tests lightwell)
 
 # `lightwell batch` under `mpirun -np 3` on this machine: the summary against the single
 # process's, with and without a shared file system, a crashed solve, a stopped and a killed job.
 if(LIGHTWELL_HAVE_MPI AND LIGHTWELL_MPIEXEC)
-  lightwell_test(batch_mpi_tests batch_mpi_test.cpp)
+  lightwell_test(batch_mpi_tests COST 50 batch_mpi_test.cpp)
   target_link_libraries(batch_mpi_tests PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(batch_mpi_tests PRIVATE LIGHTWELL_MPIEXEC="${LIGHTWELL_MPIEXEC}")
   add_dependencies(batch_mpi_tests lightwell)

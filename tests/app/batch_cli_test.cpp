@@ -214,6 +214,9 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
       EXPECT_TRUE(fs::exists(dir / f)) << dir / f;
     const json inputs = read_json(dir / "inputs.json");
     EXPECT_EQ(inputs.at("solve_count"), 1);
+    // The version that solved it, which the inputs hash holds too.
+    EXPECT_NE(lightwell("--version", tmp.path() / "version.log").output.find("lightwell " + inputs.value("lightwell_version", "?") + " "),
+              std::string::npos);
     EXPECT_EQ(inputs.at("inputs_hash"), e.at("inputs_hash"));
     // building.obj and building.mtl, and the luminaires' photometry file if any.
     const json resolved = read_json(dir / "scene.resolved.json");
@@ -415,6 +418,35 @@ TEST(BatchFailures, BrokenScenesAreRecordedAndTheRestFinish) {
 
 // A batch killed by SIGTERM mid-run, then run again, ends with the summary of one
 // uninterrupted run, and solves each scene it had finished only once.
+// --memory-limit counts resident memory: the coarse Cornell Box (about 150 MiB resident,
+// though Embree and TBB reserve several times that in address space) solves under 0.5 GiB;
+// a dense solve at 0.025 m patches (15,308 of them: 1.03 GiB resident 3 s in) is killed.
+TEST(BatchFailures, TheMemoryLimitIsOnResidentMemory) {
+  TempDir tmp;
+  const std::string cornell = (kData / "cornell-box" / "scene.json").string();
+  json m = {{"scenes",
+             {{{"name", "coarse"}, {"scene", cornell}, {"overrides", {{"meshing", {{"max_edge_m", 0.15}}}}}},
+              {{"name", "dense"},
+               {"scene", cornell},
+               {"overrides", {{"meshing", {{"max_edge_m", 0.025}}}, {"solver", {{"method", "gauss-seidel"}}}}}}}}};
+  write_text(tmp.path() / "manifest.json", m.dump(1));
+  const fs::path out = tmp.path() / "out";
+  const CliRun r = lightwell("-q batch " + (tmp.path() / "manifest.json").string() + " -o " + out.string() +
+                                 " --jobs 2 --threads-per-job 1 --memory-limit 0.5",
+                             tmp.path() / "log");
+  EXPECT_EQ(r.status, 1) << r.output;
+  const json s = read_json(out / "summary.json");
+  EXPECT_EQ(entry(s, "coarse").at("status"), "ok") << r.output;
+  EXPECT_LT(entry(s, "coarse").at("peak_memory_mib").get<double>(), 512);
+  const json &dense = entry(s, "dense");
+  EXPECT_EQ(dense.at("status"), "failed");
+  const std::string error = dense.value("error", "");
+  EXPECT_NE(error.find("used more than its memory limit: "), std::string::npos) << error;
+  EXPECT_NE(error.find("GiB resident, over --memory-limit 0.5 GiB"), std::string::npos) << error;
+  EXPECT_GT(std::stod(error.substr(error.find("limit: ") + 7)), 0.5) << error;
+  EXPECT_FALSE(fs::exists(out / "dense"));
+}
+
 TEST(BatchInterrupt, KilledBatchResumesWithoutSolvingFinishedScenesAgain) {
   TempDir tmp;
   const json all = read_json(kVariants / "manifest.json");

@@ -1,8 +1,8 @@
-lightwell_test(form_factor_tests form_factor_test.cpp)
+lightwell_test(form_factor_tests COST 30 form_factor_test.cpp)
 target_include_directories(form_factor_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(form_factor_tests PRIVATE lightwell::solver TBB::tbb)
 
-lightwell_test(radiosity_tests radiosity_test.cpp)
+lightwell_test(radiosity_tests COST 30 radiosity_test.cpp)
 target_include_directories(radiosity_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(radiosity_tests PRIVATE lightwell::solver)
 
@@ -16,7 +16,7 @@ lightwell_test(hierarchy_tests hierarchy_test.cpp)
 target_include_directories(hierarchy_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${CMAKE_SOURCE_DIR}/solver/src)
 target_link_libraries(hierarchy_tests PRIVATE lightwell::solver TBB::tbb)
 
-lightwell_test(hierarchical_tests hierarchical_test.cpp)
+lightwell_test(hierarchical_tests COST 60 hierarchical_test.cpp)
 target_include_directories(hierarchical_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(hierarchical_tests PRIVATE lightwell::solver TBB::tbb)
 
@@ -27,7 +27,7 @@ target_link_libraries(luminaire_tests PRIVATE lightwell::solver nlohmann_json::n
 
 # Real models solved: the Honeybee samples (tests/models) with their rooms lit, no leaks and
 # open air boundaries; glTF/GLB/DAE like the equivalent OBJ; a model far from the origin.
-lightwell_test(real_model_tests real_models_test.cpp)
+lightwell_test(real_model_tests COST 60 real_models_test.cpp)
 target_include_directories(real_model_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(real_model_tests PRIVATE lightwell::solver nlohmann_json::nlohmann_json)
 
@@ -42,6 +42,6 @@ target_include_directories(daylight_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/supp
 target_link_libraries(daylight_tests PRIVATE lightwell::solver nlohmann_json::nlohmann_json)
 
 # Annual daylight: the daylight coefficients against direct solves, the LM-83 metrics.
-lightwell_test(annual_tests annual_test.cpp)
+lightwell_test(annual_tests COST 90 annual_test.cpp)
 target_include_directories(annual_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(annual_tests PRIVATE lightwell::solver)

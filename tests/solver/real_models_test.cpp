@@ -354,6 +354,55 @@ TEST(MessyGeometry, FarFromTheOriginSolvesLikeAtTheOrigin) {
 }
 
 
+// A closed 4 × 3 × 4 m room lit by a 1000 lm lamp, alone and on a ground plane 1,000 km
+// across (its own 10⁶ m patches) 1 cm below its floor, outside it: the room's light stays in
+// it (escaped flux under 1 lm, 0.1 % of the lamp's: the ground's size raises ε to its 1 mm
+// cap, which opens the corners by that) and its work plane is as without it, within 0.5 %.
+// Two guards made this fail before: the shadow-ray offset ε, then 64 float ulps of the
+// scene's largest coordinate (3.8 m here, now of each ray end's own), and the tolerance under
+// which a face counts as drawn on a later coplanar one and is cut away (10⁻⁶ of the scene's
+// size: 1.4 m, which took the floor for a face drawn on the ground; now at most 1 mm).
+// A ground 10,000 km across is refused, with its size: single-precision ray tests err by
+// decimetres next to vertices millions of metres away.
+TEST(MessyGeometry, AHugeGroundLeavesAClosedRoomAlone) {
+  lwtest::TempDir dir;
+  const std::string room = "usemtl wall\n"
+                           "v 0 0 0\nv 4 0 0\nv 4 3 0\nv 0 3 0\nv 0 0 4\nv 4 0 4\nv 4 3 4\nv 0 3 4\n"
+                           "f 1 5 6 2\nf 4 3 7 8\nf 1 2 3 4\nf 5 8 7 6\nf 1 4 8 5\nf 2 6 7 3\n";
+  dir.write("room.obj", room);
+  auto ground = [&](const std::string &half_m) {
+    return room + "usemtl ground\nv -" + half_m + " -0.01 -" + half_m + "\nv -" + half_m + " -0.01 " + half_m +
+           "\nv " + half_m + " -0.01 " + half_m + "\nv " + half_m + " -0.01 -" + half_m + "\nf 9 10 11 12\n";
+  };
+  dir.write("ground.obj", ground("5e5"));
+  dir.write("earth.obj", ground("5e6"));
+  auto solve = [&](const std::string &obj, double *escaped) {
+    json scene = {{"geometry", json::array({{{"file", obj}}})},
+                  {"materials", {{"wall", {{"diffuse", 0.5}}}, {"ground", {{"diffuse", 0.2}, {"max_edge_m", 1e6}}}}},
+                  {"lights", json::array({{{"position_m", {2, 2.5, 2}}, {"flux_lm", 1000}}})},
+                  {"grids", json::array({{{"name", "work plane"}, {"origin_m", {0.5, 0.8, 0.5}}, {"u_m", {3, 0, 0}},
+                                          {"v_m", {0, 0, 3}}, {"counts", {4, 4}}, {"normal", {0, 1, 0}}}})},
+                  {"meshing", {{"max_edge_m", 0.5}}}};
+    const Scene s = load_scene(dir.write(obj + ".json", scene.dump()));
+    test::Solved r = test::solve(s, test::settings(SolveMethod::GaussSeidel, 1e-8));
+    *escaped = r.sol.energy.escaped_lm;
+    FormFactors ff(r.mesh, *r.rays, FormFactorSettings{});
+    return grid_illuminance(r.scene, r.scene.grids[0], r.mesh, *r.rays, ff, r.sol).e_avg_lx;
+  };
+  double alone_escaped = 0, ground_escaped = 0;
+  const double alone = solve("room.obj", &alone_escaped), on_ground = solve("ground.obj", &ground_escaped);
+  EXPECT_LT(alone_escaped, 0.1);
+  EXPECT_LT(ground_escaped, 1.0) << "lm out of a closed room";
+  EXPECT_NEAR(on_ground, alone, 0.005 * alone) << "the work plane's Eavg (lx)";
+  try {
+    double escaped = 0;
+    solve("earth.obj", &escaped);
+    ADD_FAILURE() << "a scene 14,000 km across was solved";
+  } catch (const InputError &e) {
+    EXPECT_NE(std::string(e.what()).find("/geometry: the scene is 14142 km across"), std::string::npos) << e.what();
+  }
+}
+
 // A closed 4 × 3 × 2.5 m room lit inside, whose south wall (y = 0) stands 2 mm above the floor,
 // as a modelling slip leaves it: light leaves through the crack and reaches a point outside,
 // unless meshing.weld_m (5 mm) welds the wall's corners to the floor's and closes it.

@@ -22,8 +22,8 @@ class RayEngine {
 public:
   struct Options {
     bool robust = false;  // RTC_SCENE_FLAG_ROBUST: watertight traversal, 3× the form factors' time
-    // ε = epsilon_relative × scene diagonal, clamped to [1 µm, 1 mm] and never below 64
-    // float ulps of the largest coordinate (docs/form-factors.md).
+    // ε = epsilon_relative × scene diagonal, clamped to [1 µm, 1 mm], and at each ray end
+    // never below 64 float ulps of that end's coordinates (docs/form-factors.md).
     double epsilon_relative = 1e-5;
   };
   explicit RayEngine(const PatchMesh &mesh);
@@ -36,7 +36,8 @@ public:
   RayEngine &operator=(const RayEngine &) = delete;
 
   // Shadow-ray offset (m), relative to the scene's size: both ends of a visibility ray
-  // move this far along their normals.
+  // move this far along their normals, or further where float precision needs it (far from
+  // the scene's centre). This is the largest offset anywhere in the scene.
   double epsilon_m() const;
   double scene_diagonal_m() const;
 
