@@ -79,12 +79,21 @@ TEST(PatchEstimate, AbsurdSizesFailFast) {
   s.meshing.max_edge_m = 0.0005;  // about 18 M patches
   expect_refused_fast(s, "max_edge 0.5 mm");
 
-  // One vertex 4,295 km away: its faces would be continents of patches.
+  // One vertex 1,500 km away: its faces would be continents of patches.
   TempDir dir;
   dir.write("grey.mtl", "newmtl grey\nKd 0.5\n");
-  const auto p = dir.write("far.obj", std::string("mtllib grey.mtl\n") + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 4295000\n" +
-                                          "usemtl grey\nf 1 2 3\nf 1 3 4\n");
-  expect_refused_fast(lw::load_scene(p), "a far vertex");
+  auto far = [&](const std::string &z_m) {
+    return dir.write("far.obj", std::string("mtllib grey.mtl\n") + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 " + z_m + "\n" +
+                                    "usemtl grey\nf 1 2 3\nf 1 3 4\n");
+  };
+  expect_refused_fast(lw::load_scene(far("1500000")), "a far vertex");
+  // 4,295 km away, the scene is wider than single-precision ray tests resolve: refused on loading.
+  try {
+    lw::load_scene(far("4295000"));
+    ADD_FAILURE() << "a scene 4,295 km across was loaded";
+  } catch (const lw::InputError &e) {
+    EXPECT_NE(e.reason().find("the scene is 4295 km across"), std::string::npos) << e.what();
+  }
 
   // The limit is the scene's: raised, the 0.5 mm scene would be meshed (not run here).
   s.meshing.max_patches = 1'000'000'000;
