@@ -216,12 +216,17 @@ void BatchRun::scheduler_received(int from, const std::string &bytes) {
   const std::size_t i = m.at("job").get<std::size_t>();
   const Job &job = jobs_.at(i);
   SceneOutcome &out = outcomes_[i];
-  SceneOutcome fresh;
-  fresh.name = out.name;
-  fresh.scene = out.scene;
-  fresh.rank = out.rank;
-  fresh.host = out.host;
-  fresh.dispatched = out.dispatched;
+  // The scene and where it was solved; the rest comes from the report.
+  auto where = [&] {
+    SceneOutcome o;
+    o.name = out.name;
+    o.scene = out.scene;
+    o.rank = out.rank;
+    o.host = out.host;
+    o.dispatched = out.dispatched;
+    return o;
+  };
+  SceneOutcome fresh = where();
   fresh.inputs_hash = m.at("inputs_hash").get<std::string>();
   fresh.status = m.at("status").get<std::string>();
   fresh.error = m.value("error", "");
@@ -239,13 +244,7 @@ void BatchRun::scheduler_received(int from, const std::string &bytes) {
         report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
         write_file_atomic((tmp / "report.json").string(), report.dump(2) + "\n");
         json inputs = read_json_file(tmp / "inputs.json");
-        int solve_count = 1;
-        try {
-          if (fs::exists(final_dir / "inputs.json", ec))
-            solve_count = read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
-        } catch (const std::exception &) {
-        }
-        inputs["solve_count"] = solve_count;
+        inputs["solve_count"] = next_solve_count(final_dir);
         write_file_atomic((tmp / "inputs.json").string(), inputs.dump(2) + "\n");
         commit_result(tmp, final_dir);
         fs::remove(outroot_ / (job.name + ".failed.log"), ec);
@@ -256,12 +255,7 @@ void BatchRun::scheduler_received(int from, const std::string &bytes) {
       unpack(m.at("files"), blob, outroot_);  // its <name>.failed.log
     }
   } catch (const std::exception &e) {
-    fresh = SceneOutcome{};
-    fresh.name = out.name;
-    fresh.scene = out.scene;
-    fresh.rank = out.rank;
-    fresh.host = out.host;
-    fresh.dispatched = out.dispatched;
+    fresh = where();
     fresh.status = "failed";
     fresh.error = std::string("solved on rank ") + std::to_string(from) + ", but its result could not be written here: " + e.what();
     line = fresh.error;

@@ -55,6 +55,8 @@ class Cluster;
 // Puts a finished result in place of OUTROOT/<name>, atomically: an exchange of the two
 // folders where the file system can, else two renames.
 void commit_result(const fs::path &tmp, const fs::path &final_dir);
+// The solve_count of the next result in final_dir: one more than its inputs.json says, or 1.
+int next_solve_count(const fs::path &final_dir);
 std::string random_suffix();
 std::string utc_now();
 std::string self_executable();

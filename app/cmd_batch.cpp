@@ -306,6 +306,16 @@ void BatchRun::launch(std::size_t i, Resolved res) {
   draw_progress(true);
 }
 
+int next_solve_count(const fs::path &final_dir) {
+  std::error_code ec;
+  try {
+    if (fs::exists(final_dir / "inputs.json", ec))
+      return read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
+  } catch (const std::exception &) {
+  }
+  return 1;
+}
+
 void commit_result(const fs::path &tmp, const fs::path &final_dir) {
   std::error_code ec;
   if (!fs::exists(final_dir, ec)) {
@@ -387,12 +397,7 @@ void BatchRun::commit(Running &r) {
   report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
   write_file_atomic((r.tmp / "report.json").string(), report.dump(2) + "\n");
 
-  int solve_count = 1;
-  try {
-    if (fs::exists(final_dir / "inputs.json", ec))
-      solve_count = read_json_file(final_dir / "inputs.json").value("solve_count", 0) + 1;
-  } catch (const std::exception &) {
-  }
+  const int solve_count = next_solve_count(final_dir);
   json files = json::array();
   for (const auto &f : r.resolved.files)
     files.push_back({{"path", f.path.string()}, {"relative", f.relative}, {"sha256", f.sha256}, {"bytes", f.bytes}});
