@@ -12,6 +12,22 @@ endif()
 option(LIGHTWELL_BUILD_TESTS "Build lightwell's unit tests" ON)
 option(LIGHTWELL_BUILD_BENCH "Build lightwell's benchmarks (tests/bench)" ON)
 option(LIGHTWELL_MPI "lightwell batch over MPI, where MPI is found (docs/batch.md, Clusters)" ON)
+# Hardening builds (docs/hardening.md): sanitizers for every target, and libFuzzer binaries.
+set(LIGHTWELL_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+option(LIGHTWELL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz)" OFF)
+if(LIGHTWELL_SANITIZE)
+  # Every report is fatal, so that a test under a sanitizer fails where the fault is.
+  add_compile_options(-fsanitize=${LIGHTWELL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${LIGHTWELL_SANITIZE})
+endif()
+if(LIGHTWELL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LIGHTWELL_FUZZ needs clang (libFuzzer): scripts/fuzz configures it")
+  endif()
+  # Coverage for libFuzzer in every library the targets reach; the fuzz binaries link the
+  # fuzzer's main (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LightwellDependencies)

@@ -372,11 +372,21 @@ Resolved resolve(const Job &job, const Command &command) {
   return r;
 }
 
+void read_timings(const fs::path &dir, SceneOutcome &out) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "timings.json", ec)) return;
+  try {
+    const json t = read_json_file(dir / "timings.json");
+    out.time_s = t.value("total_seconds", 0.0);
+    out.peak_memory_mib = t.value("peak_memory_mib", 0.0);
+  } catch (const std::exception &) {
+    // Timings are for people; a result stands without them.
+  }
+}
+
 void read_report(const json &rep, SceneOutcome &out) {
   out.has_figures = true;
   out.patches = rep.at("mesh").at("patches").get<std::size_t>();
-  out.time_s = rep.at("total_seconds").get<double>();
-  out.peak_memory_mib = rep.value("peak_memory_mib", 0.0);
   out.annual = rep.contains("weather");
   if (out.annual) {
     // Daylight coefficients: one hierarchy, many right-hand sides; no single solve to report.

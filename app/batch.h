@@ -96,6 +96,8 @@ struct SceneOutcome {
 
 // Fills the figures of `out` from a report.json document.
 void read_report(const nlohmann::json &report, SceneOutcome &out);
+// Its wall time and peak memory from DIR/timings.json; none (0) when the file is missing.
+void read_timings(const fs::path &dir, SceneOutcome &out);
 
 // Writes OUTROOT/summary.csv (one row per scene and grid) and summary.json, each atomically.
 void write_summary(const fs::path &outroot, const std::vector<SceneOutcome> &scenes, const nlohmann::json &meta);

@@ -250,6 +250,10 @@ void BatchRun::scheduler_received(int from, const std::string &bytes) {
         fs::remove(outroot_ / (job.name + ".failed.log"), ec);
       }
       read_report(report, fresh);
+      if (m.contains("timings")) {
+        fresh.time_s = m["timings"].value("total_seconds", 0.0);
+        fresh.peak_memory_mib = m["timings"].value("peak_memory_mib", 0.0);
+      }
       solve_seconds_.push_back(fresh.time_s);
     } else if (!o_.shared_fs && m.contains("files")) {
       unpack(m.at("files"), blob, outroot_);  // its <name>.failed.log
@@ -350,6 +354,9 @@ void BatchRun::report_to_scheduler(std::size_t i, const std::string &line) {
   try {
     if (out.status == "ok") {
       m["report"] = read_json_file(outroot_ / name / "report.json");
+      SceneOutcome t;
+      read_timings(outroot_ / name, t);
+      m["timings"] = {{"total_seconds", t.time_s}, {"peak_memory_mib", t.peak_memory_mib}};
       if (!o_.shared_fs) {
         json files = json::array();
         pack(outroot_ / name, outroot_ / name, files, blob);
@@ -364,6 +371,7 @@ void BatchRun::report_to_scheduler(std::size_t i, const std::string &line) {
     m["status"] = "failed";
     m["error"] = m["line"] = std::string("solved, but its result could not be sent to rank 0: ") + e.what();
     m.erase("report");
+    m.erase("timings");
     m.erase("files");
     blob.clear();
   }

@@ -254,6 +254,7 @@ bool BatchRun::needs_solving(std::size_t i, Resolved &res) {
   if (!o_.force && up_to_date(outroot_ / job.name, res.inputs_hash, &report)) {
     fs::remove(outroot_ / (job.name + ".failed.log"), ec);
     read_report(report, out);
+    read_timings(outroot_ / job.name, out);
     out.status = "skipped";
     record(i, "up to date (inputs unchanged since its last result)");
     return false;
@@ -393,6 +394,7 @@ void BatchRun::commit(Running &r) {
   fresh.scene = out.scene;
   fresh.inputs_hash = r.resolved.inputs_hash;
   read_report(report, fresh);
+  read_timings(r.tmp, fresh);
   // The report names the scene it solved: the resolved scene, at its final place.
   report["scene"]["file"] = (final_dir / "scene.resolved.json").string();
   write_file_atomic((r.tmp / "report.json").string(), report.dump(2) + "\n");

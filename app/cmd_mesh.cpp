@@ -31,6 +31,7 @@ int run_mesh(const MeshOptions &o) {
     mesh = mesh_scene(scene, &st);
     p.add();
   }
+  for (const auto &w : st.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
   // Patches tile the input exactly; less area means input faces of one surface and material
   // that overlap in one plane, which the mesher covers once.
   if (st.patch_area_m2 < st.input_area_m2 * (1 - 1e-6))

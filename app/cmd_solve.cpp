@@ -10,7 +10,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
@@ -22,12 +21,6 @@ namespace lw::app {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-double peak_memory_mib() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 void apply_scene_solver_settings(const Scene &scene, SolveSettings &st) {
   st.method = parse_method(scene.solver.method);
@@ -114,6 +107,7 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   SolveJobResult res;
+  begin_outputs(outdir);
   fs::create_directories(fs::path(outdir) / "grids");
 
   auto t = Clock::now();
@@ -131,6 +125,7 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
 
   RadiositySolution sol = solve_radiosity(scene, mesh, rays, st);
   sol.stages.insert(sol.stages.begin(), {{"meshing", t_mesh}, {"ray engine build", t_bvh}});
+  for (const auto &w : ms.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
   for (const auto &w : sol.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
   const PatchMesh &patches = sol.patches(mesh);  // the leaves, for a hierarchical solve
 
@@ -201,12 +196,13 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
                            {"link_tolerance", h.link_tolerance},
                            {"epsilon_lm", h.epsilon_lm},
                            {"min_element_m", h.min_element_m},
-                           {"passes", h.passes},
-                           {"refine_seconds", h.refine_seconds},
-                           {"visibility_thread_seconds", h.visibility_thread_seconds},
-                           {"solve_seconds", h.solve_seconds}};
+                           {"passes", h.passes}};
   }
-  if (!sol.warnings.empty()) report["warnings"] = sol.warnings;
+  // What loading noticed (welded corners, lights on faces) and what the solve did.
+  std::vector<std::string> warnings = scene.warnings;
+  warnings.insert(warnings.end(), ms.warnings.begin(), ms.warnings.end());
+  warnings.insert(warnings.end(), sol.warnings.begin(), sol.warnings.end());
+  if (!warnings.empty()) report["warnings"] = warnings;
   report["form_factors"] = {{"row_sum_mean", sol.form_factors.row_sum_mean},
                             {"row_sum_min", sol.form_factors.row_sum_min},
                             {"row_sum_max", sol.form_factors.row_sum_max},
@@ -290,11 +286,8 @@ SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const 
     lights.push_back(e);
   }
   report["lights"] = lights;
-  json stages = json::array();
-  for (const auto &s : sol.stages) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}});
-  report["stages"] = stages;
-  report["total_seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
-  report["peak_memory_mib"] = peak_memory_mib();
+  write_timings(outdir, sol.stages, std::chrono::duration<double>(Clock::now() - t0).count(),
+                sol.method == SolveMethod::Hierarchical ? &sol.hierarchy_stats : nullptr);
   // The report goes last: its presence marks a complete result.
   write_file_atomic((fs::path(outdir) / "report.json").string(), report.dump(2) + "\n");
   res.report = report.dump();
@@ -361,7 +354,7 @@ int run_annual(const SolveOptions &o, Scene scene) {
                 g.name.c_str(), an.da_threshold_lx, 100 * an.sda_time_fraction, 100 * g.sda, an.ase_threshold_lx,
                 an.ase_hours, 100 * g.ase, 100 * g.mean_da,
                 an.blind_transmittance < 1 ? (", blinds closed " + std::to_string(g.blinds_closed_hours) + " h").c_str() : "");
-  std::printf("wrote      %s/{report.json, annual/{summary.csv, <grid>.npy, <grid>_points.csv, <grid>.vtp, <grid>_da.svg}}\n",
+  std::printf("wrote      %s/{report.json, timings.json, annual/{summary.csv, <grid>.npy, <grid>_points.csv, <grid>.vtp, <grid>_da.svg}}\n",
               o.outdir.c_str());
   return 0;
 }
@@ -417,7 +410,7 @@ int run_solve(const SolveOptions &o, bool daylight) {
       std::printf("daylight   %s: DF mean %.3g %%, median %.3g %%, min %.3g %%, %.0f %% of it at 2 %% or more\n",
                   g.name.c_str(), d.mean_percent, d.median_percent, d.min_percent, 100 * d.fraction_above);
     }
-  std::printf("wrote      %s/{solution.vtp, solution.lwb, report.json, grids/%s}\n", o.outdir.c_str(),
+  std::printf("wrote      %s/{solution.vtp, solution.lwb, report.json, timings.json, grids/%s}\n", o.outdir.c_str(),
               daylight_factors_apply(scene) ? ", daylight_factors.csv" : "");
   return 0;
 }

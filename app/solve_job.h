@@ -22,8 +22,6 @@ void apply_scene_solver_settings(const Scene &scene, SolveSettings &st);
 // and .vtp, and report.json (last, so that its presence marks a complete result).
 SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const std::string &outdir);
 
-double peak_memory_mib();
-
 // Whether the job writes daylight factors: a sky without sunlight, and no electric light (no
 // point sources, no emissive materials).
 bool daylight_factors_apply(const Scene &scene);

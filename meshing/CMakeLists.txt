@@ -18,7 +18,8 @@ add_library(lightwell_meshing
   src/patch_mesh.cpp
   src/refine_cgal.cpp
   src/vtk_io.cpp
-  src/progress.cpp)
+  src/progress.cpp
+  src/machine.cpp)
 add_library(lightwell::meshing ALIAS lightwell_meshing)
 target_include_directories(lightwell_meshing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_meshing

@@ -14,6 +14,21 @@ target_precompile_headers(lightwell_test_pch PRIVATE
   <gtest/gtest.h> <nlohmann/json.hpp> <algorithm> <cmath> <cstdio> <filesystem> <fstream> <functional> <map>
   <memory> <set> <sstream> <string> <vector>)
 
+# Every output of the suite is scanned for NaN and Inf (support/scan_outputs.cpp): the tests
+# keep what lightwell wrote in LIGHTWELL_SCAN_OUTPUTS (support/keep_outputs.h), which
+# outputs.setup empties first and outputs.finite reads last, as ctest's fixture.
+set(LIGHTWELL_SCAN_DIR ${CMAKE_BINARY_DIR}/test-outputs)
+add_executable(lightwell_scan_outputs support/scan_outputs.cpp)
+target_link_libraries(lightwell_scan_outputs PRIVATE lightwell::solver OpenImageIO::OpenImageIO VTK::IOXML
+  nlohmann_json::nlohmann_json lightwell_warnings)
+add_test(NAME outputs.setup COMMAND sh -c "rm -rf '${LIGHTWELL_SCAN_DIR}' && mkdir -p '${LIGHTWELL_SCAN_DIR}'")
+set_tests_properties(outputs.setup PROPERTIES FIXTURES_SETUP lightwell_outputs)
+add_test(NAME outputs.finite COMMAND lightwell_scan_outputs ${LIGHTWELL_SCAN_DIR})
+set_tests_properties(outputs.finite PROPERTIES FIXTURES_CLEANUP lightwell_outputs)
+# The scan can fail: one planted NaN or Inf in each of four formats, and four findings.
+add_test(NAME outputs.scanner_finds_nan COMMAND lightwell_scan_outputs --keep ${CMAKE_CURRENT_SOURCE_DIR}/support/scan_fixture)
+set_tests_properties(outputs.scanner_finds_nan PROPERTIES PASS_REGULAR_EXPRESSION ", 4 findings\n")
+
 # lightwell_test(NAME [COST SECONDS] SOURCES...). COST: about how long the binary's slowest
 # tests take, so that ctest starts them first even in a fresh clone, which has no timings
 # of earlier runs (CTestCostData.txt): else they come last and leave a core idle at the end.
@@ -35,7 +50,9 @@ function(lightwell_test name)
     LIGHTWELL_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference"
     LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LIGHTWELL_BINARY="$<TARGET_FILE:lightwell>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${arg_COST})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${arg_COST} FIXTURES_REQUIRED lightwell_outputs
+    ENVIRONMENT LIGHTWELL_SCAN_OUTPUTS=${LIGHTWELL_SCAN_DIR})
 endfunction()
 
 add_subdirectory(meshing)
@@ -43,6 +60,7 @@ add_subdirectory(solver)
 add_subdirectory(viewer)
 add_subdirectory(app)
 add_subdirectory(validation)
+add_subdirectory(fuzz)
 if(LIGHTWELL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

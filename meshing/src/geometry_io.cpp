@@ -16,7 +16,9 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
+#include <vector>
 
 namespace lw {
 
@@ -194,7 +196,7 @@ ObjScan scan_obj(const fs::path &path) {
       if (tok.empty()) bad("mtllib needs a file name");
       for (const auto &t : tok) {
         fs::path mtl = path.parent_path() / t;
-        if (!fs::exists(mtl)) bad("material library \"" + t + "\" not found next to the OBJ");
+        if (std::error_code ec; !fs::exists(mtl, ec)) bad("material library \"" + t + "\" not found next to the OBJ");
         scan_mtl(mtl, scan);
       }
     } else if (kw == "g" || kw == "o") {
@@ -424,6 +426,118 @@ long header_face_count(const fs::path &path, const std::string &ext) {
   return -1;
 }
 
+// Checks a PLY or OFF header before OpenMesh reads the file, which loops forever on some
+// malformed PLY headers and allocates whatever counts a header announces: the keywords must
+// be PLY's, the header must end, and the counts must fit the file's size.
+void check_openmesh_header(const fs::path &path, const std::string &ext) {
+  const std::string file = path.string();
+  std::error_code ec;
+  const double size = double(fs::file_size(path, ec));
+  if (ec || size == 0) throw InputError(file, "", "empty file");
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  int line_no = 0;
+  auto too_many = [&](double need, const std::string &what) {
+    if (need > size)
+      throw InputError(file, "header", "it announces " + what + ", more than a file of " +
+                                           std::to_string((long long)size) + " bytes can hold");
+  };
+  if (ext == ".ply") {
+    std::getline(in, line);
+    ++line_no;
+    if (line.substr(0, 3) != "ply") throw InputError(file, "line 1", "not a PLY file (no \"ply\" magic)");
+    bool binary = false, ended = false, has_element = false;
+    double need = 0, element_bytes = 0, count = 0;  // bytes the body needs at least
+    std::streamoff header_bytes = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      header_bytes = in.tellg();
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream ls(line);
+      std::string key;
+      ls >> key;
+      const std::string where = "line " + std::to_string(line_no);
+      if (key == "end_header") {
+        ended = true;
+        break;
+      }
+      if (key == "comment" || key == "obj_info" || key.empty()) continue;
+      // Every other line exactly as the format has it: OpenMesh's header parser reads past
+      // its buffers on anything else.
+      std::vector<std::string> w{key};
+      for (std::string x; ls >> x;) w.push_back(x);
+      static const std::map<std::string, int> kBytes = {
+          {"char", 1},  {"uchar", 1},  {"int8", 1},  {"uint8", 1},   {"short", 2},   {"ushort", 2},
+          {"int16", 2}, {"uint16", 2}, {"int", 4},   {"uint", 4},    {"int32", 4},   {"uint32", 4},
+          {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+      auto bad = [&](const std::string &why) { throw InputError(file, where, why + ": \"" + line.substr(0, 80) + "\""); };
+      if (key == "format") {
+        if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
+            w[2] != "1.0")
+          bad("expected \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
+        binary = w[1] != "ascii";
+      } else if (key == "element") {
+        char *end = nullptr;
+        const double n = w.size() == 3 ? std::strtod(w[2].c_str(), &end) : -1;
+        if (w.size() != 3 || *end || n < 0 || n != std::floor(n)) bad("expected \"element NAME COUNT\"");
+        need += count * std::max(element_bytes, 1.0);
+        count = n, element_bytes = 0, has_element = true;
+      } else if (key == "property") {
+        if (!has_element) bad("a property before any element");
+        if (w.size() == 5 && w[1] == "list") {
+          if (!kBytes.count(w[2]) || !kBytes.count(w[3])) bad("unknown PLY list types");
+          element_bytes += binary ? kBytes.at(w[2]) : 2;
+        } else if (w.size() == 3 && kBytes.count(w[1])) {
+          element_bytes += binary ? kBytes.at(w[1]) : 2;  // ASCII: a digit and a separator at least
+        } else {
+          bad("expected \"property TYPE NAME\" or \"property list COUNT_TYPE TYPE NAME\"");
+        }
+      } else {
+        throw InputError(file, where, "unknown PLY header keyword \"" + key + "\"");
+      }
+      if (line_no > 10000) break;
+    }
+    if (!ended) throw InputError(file, "header", "the PLY header has no end_header");
+    need += count * std::max(element_bytes, 1.0);
+    too_many(double(header_bytes) + need, "elements that need at least " + std::to_string((long long)need) + " bytes");
+    return;
+  }
+  // OFF: [ST][C][N][4][n]OFF, then (possibly on the same line) the vertex, face and edge counts.
+  std::string rest;
+  bool binary = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    line.resize(std::min(line.find('#'), line.size()));
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (rest.empty()) {
+      // The keyword, whole: [ST][C][N]OFF[ BINARY] (OpenMesh's reader loops forever on "OFF2").
+      std::istringstream words(line);
+      std::string magic;
+      words >> magic;
+      static const std::regex kMagic("(ST)?C?N?OFF(BINARY)?");
+      if (!std::regex_match(magic, kMagic))
+        throw InputError(file, "line " + std::to_string(line_no),
+                         "not an OFF header: \"" + magic.substr(0, 40) + "\" (expected OFF, COFF, NOFF, STOFF…)");
+      binary = magic.find("BINARY") != std::string::npos;
+      std::string after;
+      words >> std::ws;
+      std::getline(words, after);
+      if (after.rfind("BINARY", 0) == 0) binary = true, after = after.substr(6);
+      rest = " " + after + " ";
+      if (rest.find_first_not_of(" \t\r") == std::string::npos || binary) continue;
+    } else {
+      rest += line + " ";
+    }
+    break;
+  }
+  if (binary) return;  // counts are binary too: OpenMesh's reader is given the bytes as they are
+  std::istringstream ls(rest);
+  double nv = -1, nf = -1;
+  if (!(ls >> nv >> nf) || nv < 0 || nf < 0)
+    throw InputError(file, "line " + std::to_string(line_no), "the OFF header needs vertex and face counts");
+  too_many(nv * 6 + nf * 8, std::to_string((long long)nv) + " vertices and " + std::to_string((long long)nf) + " faces");
+}
+
 // Whether an OFF file's header says BINARY (its body is then not text).
 bool off_is_binary(const fs::path &path) {
   std::ifstream in(path, std::ios::binary);
@@ -450,13 +564,14 @@ std::string strip_off_comments(const fs::path &path) {
 
 void load_openmesh(const GeometryRequest &req, Scene &scene, LoadContext &ctx, const std::string &ext) {
   const std::string file = req.path.string();
-  if (!fs::exists(req.path)) throw InputError(file, "", "cannot open file (missing or unreadable)");
+  if (std::error_code ec; !fs::exists(req.path, ec)) throw InputError(file, "", "cannot open file (missing or unreadable)");
   if (!req.material)
     throw InputError(req.scene_file, req.where,
                      "PLY and OFF files carry no materials: give this geometry entry a \"material\"");
   const int material =
       resolve_material(scene, ctx, *req.material, nullptr, nullptr, req.scene_file, req.where + "/material");
   const int surface = resolve_surface(scene, req.surface.value_or(req.path.stem().string()), file);
+  check_openmesh_header(req.path, ext);
   OpenMesh::PolyMesh_ArrayKernelT<OpenMesh::DefaultTraitsDouble> mesh;
   OpenMesh::IO::Options opt;
   bool read = false;

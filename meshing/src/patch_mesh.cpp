@@ -12,6 +12,8 @@
 #include <string>
 #include <map>
 #include <numeric>
+#include <set>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace lw {
@@ -111,6 +113,7 @@ struct RegionPatches {
   std::vector<Vec3> vertices;
   std::vector<std::array<int, 3>> faces;
   int surface = -1, material = -1;
+  bool size_only = false;  // refined to the size bound alone (detail::Refined2D)
 };
 
 // Which input edges of a region the refinement must keep (per member, edge k from corner k
@@ -195,6 +198,7 @@ RegionPatches refine_region_3d(const std::vector<InputTriangle> &tris, const std
   const detail::Refined2D r =
       detail::refine_region(flat, constrained_edges(tris, members), max_edge_m * min_cos * (1 - 1e-9));
 
+  out.size_only = r.size_only;
   std::vector<int> holder(r.vertices.size(), -1);
   for (std::size_t f = 0; f < r.faces.size(); ++f)
     for (int v : r.faces[f])
@@ -380,6 +384,19 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
                          ": raise max_edge_m (now " + edge +
                          " m), check the model's scale and far-away vertices, or raise meshing.max_patches");
   }
+  // Nor may a scene mesh itself into more memory than this machine has free.
+  if (const double n = estimate_patches(scene), avail = available_memory_bytes();
+      avail > 0 && n * kBytesPerPatch > avail) {
+    char need[64], have[64], edge[64];
+    std::snprintf(need, sizeof need, "%.3g", n * kBytesPerPatch / double(1ull << 30));
+    std::snprintf(have, sizeof have, "%.3g", avail / double(1ull << 30));
+    std::snprintf(edge, sizeof edge, "%g", scene.meshing.max_edge_m);
+    throw InputError(scene.source.string(), "/meshing/max_edge_m",
+                     "the scene would make about " + thousands(n) + " patches, about " + need +
+                         " GiB to mesh and solve, more than the " + have +
+                         " GiB of memory free on this machine: raise max_edge_m (now " + edge +
+                         " m) or solve it where there is more memory");
+  }
   // Group by (surface, material), then split into planar regions.
   std::map<std::pair<int, int>, std::vector<int>> groups;
   for (std::size_t i = 0; i < scene.triangles.size(); ++i)
@@ -390,7 +407,15 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
 
   std::vector<RegionPatches> refined(regions.size());
   tbb::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
-    refined[r] = refine_region_3d(scene.triangles, regions[r], target_edge_m(scene, scene.triangles[regions[r][0]]));
+    const InputTriangle &first = scene.triangles[regions[r][0]];
+    try {
+      refined[r] = refine_region_3d(scene.triangles, regions[r], target_edge_m(scene, first));
+    } catch (const std::length_error &e) {
+      const Surface &s = scene.surfaces[std::size_t(first.surface)];
+      throw InputError(s.file, "surface \"" + s.name + "\"",
+                       std::string(e.what()) + ": its faces have angles too sharp to mesh (needles); remove them "
+                                               "or snap their corners (meshing.weld_m)");
+    }
   });
   PatchMesh mesh = PatchMeshBuilder::build(refined);
 
@@ -404,6 +429,13 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
     stats->input_area_m2 = scene.input_area_m2;
     stats->patch_area_m2 = mesh.total_area_m2();
     stats->max_edge_m = mesh.max_edge_m();
+    std::set<int> needles;
+    for (const RegionPatches &r : refined)
+      if (r.size_only) needles.insert(r.surface);
+    for (int s : needles)
+      stats->warnings.push_back(scene.surfaces[std::size_t(s)].file + ": surface \"" + scene.surfaces[std::size_t(s)].name +
+                                "\" has faces with angles too sharp for quality triangles (needles): they were meshed "
+                                "to the edge length alone, with slivers");
     if (!mesh.patches().empty()) {
       auto [lo, hi] = std::minmax_element(mesh.patches().begin(), mesh.patches().end(),
                                           [](const Patch &x, const Patch &y) { return x.area_m2 < y.area_m2; });

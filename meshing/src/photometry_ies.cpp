@@ -87,7 +87,9 @@ Photometry read_ies(const std::string &text, const std::string &name, const fs::
     for (const auto &kv : p.keywords) has_date |= kv.first == "ISSUEDATE";
     if (!has_date) p.keywords.emplace_back("NOTE", "LM-63-2019 requires [ISSUEDATE]; this file has none");
   }
-  const std::string tilt = PhotometryText::trim(PhotometryText::trim(line).substr(line.find('=') + 1));
+  // The value after "TILT=" of the trimmed line (whitespace may come before TILT).
+  const std::string trimmed = PhotometryText::trim(line);
+  const std::string tilt = PhotometryText::trim(trimmed.substr(trimmed.find('=') + 1));
   if (tilt == "INCLUDE") {
     read_tilt(in, p);
   } else if (tilt != "NONE") {

@@ -4,8 +4,11 @@
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
 #include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/exceptions.h>
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/exceptions.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -127,28 +130,60 @@ Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris_
   std::vector<std::array<Eigen::Vector2d, 3>> tris(tris_in.size());
   for (std::size_t i = 0; i < tris.size(); ++i)
     for (int k = 0; k < 3; ++k) tris[i][k] = snapper.snap(tris_in[i][k]);
-  CDT cdt;
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const auto &t = tris[i];
-    Point p[3] = {{t[0].x(), t[0].y()}, {t[1].x(), t[1].y()}, {t[2].x(), t[2].y()}};
-    CDT::Vertex_handle v[3] = {cdt.insert(p[0]), cdt.insert(p[1]), cdt.insert(p[2])};
-    for (int k = 0; k < 3; ++k)
-      if ((constrained.empty() || constrained[i][k]) && v[k] != v[(k + 1) % 3])
-        cdt.insert_constraint(v[k], v[(k + 1) % 3]);
-  }
   // Seeds inside every input triangle: the domain is exactly the union of the triangles,
   // so concave regions and holes are never meshed.
   std::vector<Point> seeds;
   seeds.reserve(tris.size());
-  for (const auto &t : tris) {
+  double area = 0, boundary = 0;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const auto &t = tris[i];
     const Eigen::Vector2d c = (t[0] + t[1] + t[2]) / 3.0;
     seeds.emplace_back(c.x(), c.y());
+    area += 0.5 * std::abs((t[1] - t[0]).x() * (t[2] - t[0]).y() - (t[1] - t[0]).y() * (t[2] - t[0]).x());
+    for (int k = 0; k < 3; ++k)
+      if (constrained.empty() || constrained[i][k]) boundary += (t[(k + 1) % 3] - t[k]).norm();
   }
+  // What refinement to `max_edge` should make: the area's triangles and the boundary's
+  // splits. Refinement that inserts far more vertices than that is running away (angles of
+  // a needle, far sharper than the 20.7° it works to, can make it insert points without end).
+  const double expected = area / (0.25 * max_edge * max_edge) + boundary / max_edge + double(tris.size());
+  const double cap = 1000 + 50 * expected;
+  auto triangulate = [&](CDT &cdt, double aspect_bound) {
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const auto &t = tris[i];
+      Point p[3] = {{t[0].x(), t[0].y()}, {t[1].x(), t[1].y()}, {t[2].x(), t[2].y()}};
+      CDT::Vertex_handle v[3] = {cdt.insert(p[0]), cdt.insert(p[1]), cdt.insert(p[2])};
+      for (int k = 0; k < 3; ++k)
+        if ((constrained.empty() || constrained[i][k]) && v[k] != v[(k + 1) % 3])
+          cdt.insert_constraint(v[k], v[(k + 1) % 3]);
+    }
+    CGAL::Delaunay_mesher_2<CDT, Criteria> mesher(cdt, Criteria(aspect_bound, max_edge));
+    mesher.set_seeds(seeds.begin(), seeds.end(), true);
+    mesher.init();
+    while (!mesher.is_refinement_done()) {
+      mesher.step_by_step_refine_mesh();
+      if (double(cdt.number_of_vertices()) > cap) return false;
+    }
+    return true;
+  };
   // Aspect bound 0.125 = sin² of a 20.7° smallest angle, which Delaunay refinement is
-  // guaranteed to reach; the size bound is the longest allowed edge.
-  CGAL::refine_Delaunay_mesh_2(cdt, seeds.begin(), seeds.end(), Criteria(0.125, max_edge), true);
-
+  // guaranteed to reach from input angles of 60° and more; the size bound is the longest
+  // allowed edge. A region it cannot finish is meshed to the size bound alone.
   Refined2D out;
+  CDT cdt;
+  try {
+    if (!triangulate(cdt, 0.125)) {
+      out.size_only = true;
+      cdt.clear();
+      if (!triangulate(cdt, 0.0))
+        throw std::length_error("meshing ran away: over " + std::to_string(long(cap)) + " vertices, against about " +
+                                std::to_string(long(expected)) + " expected");
+    }
+  } catch (const CGAL::Failure_exception &e) {
+    // A precondition of CGAL's (in builds with its assertions on) that such input breaks.
+    throw std::length_error(std::string("CGAL could not triangulate it (") + e.expression() + ")");
+  }
+
   std::unordered_map<CDT::Vertex_handle, int> vid;
   TriangleLocator locator(tris);
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {

@@ -244,7 +244,13 @@ void finish_scene(Scene &scene) {
       if (area[i] <= 0) {
         if (*m.emission_flux_lm > 0)
           throw InputError(scene.source.string(), "/materials/" + m.name + "/emission_flux_lm",
-                           "no face uses this material, so its flux has nowhere to go");
+                           "no face uses this material, so its flux has nowhere to go" +
+                               (scene.dropped_degenerate == 1 ? std::string(" (1 degenerate face, with no area, was dropped on loading: "
+                                                                            "this material's may be it)")
+                                : scene.dropped_degenerate > 1
+                                    ? " (" + std::to_string(scene.dropped_degenerate) +
+                                          " degenerate faces, with no area, were dropped on loading: this material's may be among them)"
+                                    : std::string()));
         continue;
       }
       m.emission_lm_m2 = m.emission_color * (*m.emission_flux_lm / area[i]);
@@ -279,6 +285,7 @@ void finish_scene(Scene &scene) {
                      "the scene is " + std::to_string(long(across_m / 1000)) +
                          " km across (its bounds' diagonal), over the 2,000 km that single-precision ray tests "
                          "resolve to the centimetre: a site of a few kilometres around the buildings is plenty");
+  for (std::string &w : detail::lights_on_surfaces(scene)) scene.warnings.push_back(std::move(w));
 }
 
 // MTL-sourced values are checked once the scene's overrides are applied, so that a scene

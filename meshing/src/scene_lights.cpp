@@ -2,7 +2,10 @@
 // isotropic or Lambertian distribution, and photometric luminaires.
 #include "scene_lights.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace lw {
 
@@ -164,5 +167,68 @@ void detail::read_light(const JsonNode &n, int index, const fs::path &scene_dir,
       out.push_back(std::move(e));
     }
 }
+
+namespace detail {
+
+namespace {
+
+// The closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3 closest_on_triangle(const Vec3 &p, const Vec3 &a, const Vec3 &b, const Vec3 &c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+std::vector<std::string> lights_on_surfaces(const Scene &scene) {
+  constexpr double kOnSurface_m = 1e-4;
+  // Directions spread evenly over the sphere (a Fibonacci lattice), to weigh intensities.
+  constexpr int kDirections = 4096;
+  std::vector<Vec3> dirs(kDirections);
+  for (int k = 0; k < kDirections; ++k) {
+    const double z = 1 - (2 * k + 1) / double(kDirections), r = std::sqrt(std::max(0.0, 1 - z * z));
+    const double phi = k * 2.399963229728653;  // the golden angle (rad)
+    dirs[std::size_t(k)] = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  std::vector<std::string> out;
+  for (const PointLight &l : scene.lights) {
+    for (const InputTriangle &t : scene.triangles) {
+      if ((closest_on_triangle(l.position_m, t.p[0], t.p[1], t.p[2]) - l.position_m).norm() > kOnSurface_m) continue;
+      const Vec3 n = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).normalized();
+      // The face is one-sided for light only in that nothing stops a ray leaving its plane
+      // from the light: whichever side gets less is the side lost, behind the face.
+      double front = 0, back = 0;
+      for (const Vec3 &d : dirs) (d.dot(n) >= 0 ? front : back) += l.intensity_towards_cd(d);
+      const double lost = std::min(front, back) / std::max(front + back, 1e-300);
+      if (lost > 1e-3) {
+        char share[32];
+        std::snprintf(share, sizeof share, "%.1f", 100 * lost);
+        out.push_back(scene.source.string() + ": light \"" + l.name + "\" lies on surface \"" +
+                      scene.surfaces[std::size_t(t.surface)].name + "\" (within 0.1 mm): the " + share +
+                      " % of its flux aimed into that face goes through it and lights nothing; move the light "
+                      "off the face, into the room");
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace detail
 
 }  // namespace lw

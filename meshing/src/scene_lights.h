@@ -20,4 +20,9 @@ using PhotometryCache = std::map<std::filesystem::path, std::shared_ptr<const Ph
 void read_light(const JsonNode &n, int index, const std::filesystem::path &scene_dir, PhotometryCache &cache,
                 const Vec3 &scene_up, std::vector<PointLight> &out);
 
+// Warnings for lights that lie on a face (within 0.1 mm): the share of their flux aimed
+// into it (behind the face) passes through it and lights nothing. One per light, and only
+// where that share is over 0.1 % (a downlight on its ceiling, aimed away, is fine).
+std::vector<std::string> lights_on_surfaces(const Scene &scene);
+
 }  // namespace lw::detail

@@ -7,7 +7,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <array>
@@ -150,6 +149,7 @@ std::string plan_svg(const AnnualGrid &g, const std::string &scene_name, const A
 
 void write_annual(const AnnualResult &r, const Scene &scene, const AnnualSettings &an,
                   const std::string &outdir) {
+  begin_outputs(outdir);
   const fs::path dir = fs::path(outdir) / "annual";
   fs::create_directories(dir);
   const Weather &w = r.weather;
@@ -218,14 +218,9 @@ void write_annual(const AnnualResult &r, const Scene &scene, const AnnualSetting
                     {"ase_hours", an.ase_hours}};
   rep["mesh"] = {{"patches", r.stats.patches}};
   rep["grids"] = grids;
-  nlohmann::json stages = nlohmann::json::array();
   double total_s = 0;
-  for (const auto &s : r.stats.stages) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}}), total_s += s.seconds;
-  rep["stages"] = stages;
-  rep["total_seconds"] = total_s;
-  struct rusage ru {};
-  getrusage(RUSAGE_SELF, &ru);
-  rep["peak_memory_mib"] = double(ru.ru_maxrss) / 1024;  // resident, KiB on Linux
+  for (const auto &s : r.stats.stages) total_s += s.seconds;
+  write_timings(outdir, r.stats.stages, total_s);
   // The report goes last: its presence marks a complete result.
   write_file_atomic((fs::path(outdir) / "report.json").string(), rep.dump(2) + "\n");
 }

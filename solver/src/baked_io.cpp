@@ -38,7 +38,8 @@ class Reader {
 public:
   Reader(std::string data, std::string file) : data_(std::move(data)), file_(std::move(file)) {}
   void raw(void *p, std::size_t n) {
-    if (pos_ + n > data_.size()) fail("truncated file");
+    if (n == 0) return;  // an empty table: no bytes, and memcpy may not be given its null data()
+    if (n > data_.size() - pos_) fail("truncated file");
     std::memcpy(p, data_.data() + pos_, n);
     pos_ += n;
   }

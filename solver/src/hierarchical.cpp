@@ -425,7 +425,10 @@ void Solver::run() {
   OracleSettings os;
   os.min_element_m = min_element_m_;
   os.form_factors = st_.form_factors;
-  const double budget = st_.memory_budget_gib * double(1ull << 30);
+  // The links' budget, and never more than most of the memory free on this machine.
+  const double free_bytes = available_memory_bytes();
+  const bool machine_bound = free_bytes > 0 && 0.8 * free_bytes < st_.memory_budget_gib * double(1ull << 30);
+  const double budget = machine_bound ? 0.8 * free_bytes : st_.memory_budget_gib * double(1ull << 30);
   std::vector<std::pair<NodeRef, NodeRef>> pairs;
   std::vector<std::uint8_t> replaced;
   bool converged = false;
@@ -497,10 +500,16 @@ void Solver::run() {
         // least the scene needs, and so it is for links that stop getting fewer.
         if (tau_ >= double(mesh_.size()) || bytes > 0.95 * last_pass1_bytes) {
           char buf[300];
-          std::snprintf(buf, sizeof buf,
-                        "memory_budget_gib %.3g is too small for this scene's links: they need %.3g GiB at least "
-                        "(link tolerance %.3g); raise the budget or coarsen the patches",
-                        st_.memory_budget_gib, bytes / double(1ull << 30), tau_);
+          if (machine_bound)
+            std::snprintf(buf, sizeof buf,
+                          "this scene's links need %.3g GiB at least (link tolerance %.3g), more than this machine "
+                          "can give them (%.3g GiB free): coarsen the patches or solve it where there is more memory",
+                          bytes / double(1ull << 30), tau_, free_bytes / double(1ull << 30));
+          else
+            std::snprintf(buf, sizeof buf,
+                          "memory_budget_gib %.3g is too small for this scene's links: they need %.3g GiB at least "
+                          "(link tolerance %.3g); raise the budget or coarsen the patches",
+                          st_.memory_budget_gib, bytes / double(1ull << 30), tau_);
           throw std::runtime_error(buf);
         }
         last_pass1_bytes = bytes;

@@ -299,7 +299,11 @@ RadiositySolution solve_radiosity(const Scene &scene, const PatchMesh &mesh, con
   const std::size_t n = mesh.size();
   if (n == 0) throw std::runtime_error("the scene has no patches to solve");
   const double matrix_bytes = double(n) * double(n) * sizeof(float);
-  const bool fits = matrix_bytes <= st.memory_budget_gib * double(1ull << 30);
+  // The matrix fits the budget and, with room to spare, the memory free on this machine.
+  const double free_bytes = available_memory_bytes();
+  const bool fits_budget = matrix_bytes <= st.memory_budget_gib * double(1ull << 30);
+  const bool fits_machine = free_bytes <= 0 || matrix_bytes <= 0.8 * free_bytes;
+  const bool fits = fits_budget && fits_machine;
   SolveMethod method = st.method;
   if (method == SolveMethod::Auto)
     method = n > kAutoHierarchicalPatches ? SolveMethod::Hierarchical
@@ -334,11 +338,17 @@ RadiositySolution solve_radiosity(const Scene &scene, const PatchMesh &mesh, con
   sol.stages.push_back({"point sources", seconds_since(t)});
 
   if (method != SolveMethod::Progressive && !fits) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "method %s needs the dense %zu x %zu form-factor matrix (%.2f GiB), over the memory "
-                  "budget of %.2f GiB: use --method hierarchical or raise the budget",
-                  method_name(method), n, n, matrix_bytes / double(1ull << 30), st.memory_budget_gib);
+    char buf[320];
+    if (!fits_budget)
+      std::snprintf(buf, sizeof buf,
+                    "method %s needs the dense %zu x %zu form-factor matrix (%.2f GiB), over the memory "
+                    "budget of %.2f GiB: use --method hierarchical or raise the budget",
+                    method_name(method), n, n, matrix_bytes / double(1ull << 30), st.memory_budget_gib);
+    else
+      std::snprintf(buf, sizeof buf,
+                    "method %s needs the dense %zu x %zu form-factor matrix (%.2f GiB), more than this machine "
+                    "can give it (%.2f GiB free): use --method hierarchical",
+                    method_name(method), n, n, matrix_bytes / double(1ull << 30), free_bytes / double(1ull << 30));
     throw std::runtime_error(buf);
   }
   sol.method = method;

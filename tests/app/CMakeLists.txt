@@ -6,6 +6,12 @@ lightwell_test(batch_cli_tests COST 80 batch_cli_test.cpp)
 target_link_libraries(batch_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(batch_cli_tests lightwell)
 
+# Determinism (1 and 2 threads give the same bytes) and crash safety (SIGKILL at several
+# moments) of solve, render and batch.
+lightwell_test(hardening_tests COST 60 hardening_test.cpp guards_test.cpp)
+target_link_libraries(hardening_tests PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(hardening_tests lightwell)
+
 # `lightwell daylight` end to end: daylight factors of a roof-lit room, and bad skies.
 lightwell_test(daylight_cli_tests COST 50 daylight_cli_test.cpp)
 target_link_libraries(daylight_cli_tests PRIVATE nlohmann_json::nlohmann_json)

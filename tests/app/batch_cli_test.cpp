@@ -39,40 +39,9 @@ void write_text(const fs::path &p, const std::string &text) {
   out << text;
 }
 
+using lwtest::spawn;
 
-// Starts `lightwell ARGS...` without waiting.
-pid_t spawn(const std::vector<std::string> &args, const fs::path &log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<std::string> a{LIGHTWELL_BINARY};
-    a.insert(a.end(), args.begin(), args.end());
-    std::vector<char *> argv;
-    for (auto &s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    FILE *f = std::fopen(log.c_str(), "w");
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-class TempDir {
-public:
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "lightwell_batch_XXXXXX").string();
-    path_ = mkdtemp(t.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path &path() const { return path_; }
-
-private:
-  fs::path path_;
-};
+using TempDir = lwtest::CliTempDir;
 
 std::vector<std::vector<std::string>> read_csv(const fs::path &p) {
   std::vector<std::vector<std::string>> rows;

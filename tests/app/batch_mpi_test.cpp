@@ -153,6 +153,7 @@ protected:
     std::ofstream(dir / "scene.json") << scene.dump(1);
   }
   void TearDown() override {
+    lwtest::keep_outputs(dir);  // for the suite's NaN/Inf scan
     std::error_code ec;
     fs::remove_all(dir, ec);
   }

@@ -71,9 +71,10 @@ if s["status"] in ("ok", "skipped"):
     r = json.load(open(os.path.join(out, s["name"], "report.json")))
     print("patches %d, method %s, %d %s, residual %.3g" % (r["mesh"]["patches"], r["solver"]["method"],
           r["solver"]["iterations"], r["solver"]["iterations_unit"], r["solver"]["residual"]))
-    for st in r["stages"]:
+    t = json.load(open(os.path.join(out, s["name"], "timings.json")))
+    for st in t["stages"]:
         print("  %-24s %9.2f s" % (st["stage"], st["seconds"]))
-    print("total %.1f s, peak memory %.0f MiB" % (r["total_seconds"], r["peak_memory_mib"]))
+    print("total %.1f s, peak memory %.0f MiB" % (t["total_seconds"], t["peak_memory_mib"]))
 EOF
 }
 

@@ -43,7 +43,7 @@ namespace {
 struct Run {
   double wall_s = 0;
   double peak_mib = 0;  // the child's maximum resident set
-  json report;
+  json report, timings;  // report.json, timings.json
   fs::path outdir;
 };
 
@@ -76,13 +76,15 @@ Run solve(const std::string &lightwell, const fs::path &scene, const fs::path &o
     throw std::runtime_error("lightwell solve " + scene.string() + " --method " + method + " failed");
   std::ifstream in(outdir / "report.json");
   r.report = json::parse(in);
+  std::ifstream tin(outdir / "timings.json");
+  r.timings = json::parse(tin);
   r.outdir = outdir;
   return r;
 }
 
-double stage_seconds(const json &report, const std::string &prefix) {
+double stage_seconds(const json &timings, const std::string &prefix) {
   double s = 0;
-  for (const auto &st : report["stages"])
+  for (const auto &st : timings["stages"])
     if (st["stage"].get<std::string>().rfind(prefix, 0) == 0) s += st["seconds"].get<double>();
   return s;
 }
@@ -99,9 +101,10 @@ void print_run(const char *label, const Run &r) {
                 h["passes"].get<int>(), (unsigned long long)h["pairs_found_hidden"].get<std::uint64_t>());
     std::printf("  %-13s time: refinement %.1f s (visibility %.1f thread-s of it), solve %.1f s, grids %.1f s, "
                 "outputs %.1f s\n",
-                "", h["refine_seconds"].get<double>() + stage_seconds(rep, "estimate"),
-                h["visibility_thread_seconds"].get<double>(), h["solve_seconds"].get<double>(),
-                stage_seconds(rep, "grids"), stage_seconds(rep, "output"));
+                "", r.timings["hierarchy"]["refine_seconds"].get<double>() + stage_seconds(r.timings, "estimate"),
+                r.timings["hierarchy"]["visibility_thread_seconds"].get<double>(),
+                r.timings["hierarchy"]["solve_seconds"].get<double>(), stage_seconds(r.timings, "grids"),
+                stage_seconds(r.timings, "output"));
   }
 }
 
@@ -194,7 +197,7 @@ int main(int argc, char **argv) {
         print_run("gauss-seidel", gs);
         print_run("hierarchical", hr);
         std::printf("  speed-up      %.1f x (in-process: %.2f s against %.2f s)\n", gs.wall_s / hr.wall_s,
-                    gs.report["total_seconds"].get<double>(), hr.report["total_seconds"].get<double>());
+                    gs.timings["total_seconds"].get<double>(), hr.timings["total_seconds"].get<double>());
         compare_grids(gs, hr);
       } else if (c == "home") {
         // Before: its dense matrix (2.7 GB) is over the default budget, so `auto` solved it

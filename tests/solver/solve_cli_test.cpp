@@ -1,4 +1,6 @@
 // `lightwell solve` end to end: every output file, read back with VTK's own reader.
+#include "keep_outputs.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -40,7 +42,10 @@ protected:
     out_ = fs::temp_directory_path() / ("lightwell_solve_" + std::to_string(::getpid()));
     fs::remove_all(out_);
   }
-  void TearDown() override { fs::remove_all(out_); }
+  void TearDown() override {
+    lwtest::keep_outputs(out_);  // for the suite's NaN/Inf scan
+    fs::remove_all(out_);
+  }
   fs::path out_;
 };
 
@@ -88,7 +93,16 @@ TEST_F(SolveCli, CornellBoxWritesEveryOutput) {
   const auto &g = rep["grids"][0];
   EXPECT_EQ(g["name"], "floor");
   EXPECT_NEAR(g["U0"].get<double>(), g["E_min_lx"].get<double>() / g["E_avg_lx"].get<double>(), 1e-12);
-  EXPECT_GT(rep["stages"].size(), 3u);
+  // Timings live apart, in timings.json, so that the report is the same from run to run.
+  for (const char *k : {"stages", "total_seconds", "peak_memory_mib"}) EXPECT_FALSE(rep.contains(k)) << k;
+  if (rep.contains("hierarchy")) {
+    EXPECT_FALSE(rep["hierarchy"].contains("refine_seconds"));
+  }
+  std::ifstream tj(out_ / "timings.json");
+  const nlohmann::json t = nlohmann::json::parse(tj);
+  EXPECT_GT(t["stages"].size(), 3u);
+  EXPECT_GT(t["total_seconds"].get<double>(), 0);
+  EXPECT_GT(t["peak_memory_mib"].get<double>(), 1);
   for (const auto &f : fs::directory_iterator(out_)) EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos);
 }
 

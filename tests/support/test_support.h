@@ -2,6 +2,7 @@
 // invariants every patch mesh must keep.
 #pragma once
 
+#include "keep_outputs.h"
 #include "lightwell/meshing.h"
 
 #include <gtest/gtest.h>
@@ -38,6 +39,7 @@ public:
     fs::create_directories(path_);
   }
   ~TempDir() {
+    keep_outputs(path_);  // for the suite's NaN/Inf scan
     std::error_code ec;
     fs::remove_all(path_, ec);
   }

@@ -1,5 +1,6 @@
 // The final ray-traced pass: optics against closed forms, the diffuse pass against the baked
 // solution, mirrors against the mirrored camera, golden images, determinism and outputs.
+#include "keep_outputs.h"
 #include "lightwell/render.h"
 
 #include <gtest/gtest.h>
@@ -33,6 +34,7 @@ struct TempDir {
     fs::create_directories(path);
   }
   ~TempDir() {
+    lwtest::keep_outputs(path);  // for the suite's NaN/Inf scan
     std::error_code ec;
     fs::remove_all(path, ec);
   }

@@ -80,6 +80,7 @@ struct MeshingStats {
   double input_area_m2 = 0, patch_area_m2 = 0;
   double min_patch_area_m2 = 0, max_patch_area_m2 = 0;
   double max_edge_m = 0;
+  std::vector<std::string> warnings;  // what meshing noticed but could go on with
 };
 
 // Subdivides every input surface of the scene into patches. The edge-length target of a face
@@ -91,6 +92,12 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats = nullptr);
 // The number of patches mesh_scene would make, estimated from the faces' areas and edge
 // targets (within about a factor of 2), in moments.
 double estimate_patches(const Scene &scene);
+
+// The memory this process may still take (bytes): the kernel's MemAvailable, or less where
+// a cgroup (a container, a Slurm job) caps it; LIGHTWELL_MEMORY_AVAILABLE_GIB, if set, says
+// it instead (to share a machine, and for tests). 0 where none of them can be read. Meshing
+// and the solvers refuse up front what would not fit, rather than meet the OOM killer.
+double available_memory_bytes();
 
 // Patch-mesh data for VTK XML PolyData export: named per-cell and per-point arrays.
 struct VtkArray {

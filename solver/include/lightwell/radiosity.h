@@ -77,8 +77,21 @@ struct HierarchyStats {
   double link_tolerance = 0;        // τ as used (raised if the memory budget asked)
   double min_element_m = 0;
   int passes = 0;
-  double refine_seconds = 0, visibility_thread_seconds = 0, solve_seconds = 0;
+  double refine_seconds = 0, visibility_thread_seconds = 0, solve_seconds = 0;  // timings.json, not report.json
 };
+
+// A run's wall times and peak resident memory, written to OUTDIR/timings.json apart from
+// the results (report.json and the rest), which are then byte-identical from run to run
+// whatever the thread count (docs/outputs.md). `hierarchy`: its refine and solve times too.
+void write_timings(const std::string &outdir, const std::vector<StageTime> &stages, double total_seconds,
+                   const HierarchyStats *hierarchy = nullptr);
+double peak_resident_mib();  // this process's peak resident memory so far (MiB)
+
+// Makes OUTDIR and withdraws its report.json, which marks a complete
+// result, before the first output is replaced: a run killed halfway then leaves no report
+// beside a mix of old and new files. Each output is then written atomically, the report last;
+// the temporary files of a run killed before (NAME.tmpDIGITS) are removed.
+void begin_outputs(const std::string &outdir);
 
 struct HierarchicalSolve;  // the hierarchy as solved, for grids (opaque)
 
