@@ -373,7 +373,8 @@ double estimate_patches(const Scene &scene) {
 
 PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
   // Absurd sizes fail fast, before any work: a target of 0.5 mm, or one vertex 4,000 km out.
-  if (const double n = estimate_patches(scene); n > double(scene.meshing.max_patches)) {
+  const double n = estimate_patches(scene);
+  if (n > double(scene.meshing.max_patches)) {
     const double gib = n * kBytesPerPatch / double(1ull << 30);
     char mem[64], edge[64];
     std::snprintf(mem, sizeof mem, "%.3g", gib);
@@ -385,8 +386,7 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
                          " m), check the model's scale and far-away vertices, or raise meshing.max_patches");
   }
   // Nor may a scene mesh itself into more memory than this machine has free.
-  if (const double n = estimate_patches(scene), avail = available_memory_bytes();
-      avail > 0 && n * kBytesPerPatch > avail) {
+  if (const double avail = available_memory_bytes(); avail > 0 && n * kBytesPerPatch > avail) {
     char need[64], have[64], edge[64];
     std::snprintf(need, sizeof need, "%.3g", n * kBytesPerPatch / double(1ull << 30));
     std::snprintf(have, sizeof have, "%.3g", avail / double(1ull << 30));
