@@ -36,6 +36,17 @@ include(LightwellDependencies)
 add_library(lightwell_warnings INTERFACE)
 target_compile_options(lightwell_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
+# lightwell_precompile(TARGET HEADER...): a precompiled header of the standard library and the
+# given external headers (Eigen, OpenMesh, TBB, nlohmann::json, CLI11), which most of the
+# target's translation units parse: scene.h alone costs 3.5 s of parsing for Eigen. Parsed
+# once per target, they take a quarter off a clean build (docs/hardening.md, CI).
+function(lightwell_precompile target)
+  target_precompile_headers(${target} PRIVATE
+    <algorithm> <array> <atomic> <chrono> <cmath> <cstdint> <cstdio> <cstdlib> <cstring>
+    <filesystem> <fstream> <functional> <map> <memory> <mutex> <numeric> <optional> <set>
+    <sstream> <stdexcept> <string> <unordered_map> <utility> <vector> ${ARGN})
+endfunction()
+
 add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(viewer)

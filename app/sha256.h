@@ -1,10 +1,12 @@
-// SHA-256 (FIPS 180-4), for the content hashes that decide whether a batch result is
-// up to date. Self-contained, so that the app needs no crypto library.
+// SHA-256, for the content hashes that decide whether a batch result is up to date: OpenSSL's
+// libcrypto (EVP), behind a small class that keeps OpenSSL's types out of the app's headers.
 #pragma once
 
-#include <array>
-#include <cstdint>
+#include <cstddef>
+#include <memory>
 #include <string>
+
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX
 
 namespace lw::app {
 
@@ -16,11 +18,10 @@ public:
   std::string hex();  // finishes the hash; lower-case, 64 digits
 
 private:
-  void block(const unsigned char *p);
-  std::array<std::uint32_t, 8> h_;
-  unsigned char buf_[64];
-  std::size_t buffered_ = 0;
-  std::uint64_t length_ = 0;  // bytes hashed
+  struct Free {
+    void operator()(evp_md_ctx_st *ctx) const;
+  };
+  std::unique_ptr<evp_md_ctx_st, Free> ctx_;
 };
 
 std::string sha256_hex(const std::string &data);

@@ -12,6 +12,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
+# SHA-256 of the batch's inputs (app/sha256.cpp).
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 # Debian's OpenImageIO target names /usr/include/opencv4, which does not exist.
 foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)

@@ -8,7 +8,7 @@ target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/l
 target_include_directories(lightwell_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_solver
   PUBLIC lightwell::meshing
-  PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json lightwell_warnings)
+  PRIVATE embree lightwell_parallel nlohmann_json::nlohmann_json lightwell_warnings)
 # Annual daylight: daylight coefficients through the hierarchy, and their outputs.
 target_sources(lightwell_solver PRIVATE src/annual.cpp src/annual_io.cpp)
 # Form factors: the ray engine (Embree) and the estimators over it.
@@ -17,3 +17,5 @@ target_sources(lightwell_solver PRIVATE src/ray_engine.cpp src/form_factors.cpp 
 # the hierarchy, and the leaves as a conforming mesh.
 target_sources(lightwell_solver PRIVATE src/hierarchy.cpp src/links.cpp src/link_kernels.cpp src/transport.cpp src/hierarchical.cpp
   src/hierarchical_lighting.cpp src/leaf_mesh.cpp)
+lightwell_precompile(lightwell_solver <Eigen/Core> <Eigen/Geometry> <Eigen/Dense>
+  <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh> <nlohmann/json.hpp> <tbb/parallel_for.h>)

@@ -29,6 +29,16 @@ set_tests_properties(outputs.finite PROPERTIES FIXTURES_CLEANUP lightwell_output
 add_test(NAME outputs.scanner_finds_nan COMMAND lightwell_scan_outputs --keep ${CMAKE_CURRENT_SOURCE_DIR}/support/scan_fixture)
 set_tests_properties(outputs.scanner_finds_nan PROPERTIES PASS_REGULAR_EXPRESSION ", 4 findings\n")
 
+# Under ThreadSanitizer, a planted race in one of lightwell's parallel loops must be found
+# (tests/sanitizers/tsan_canary.cpp): else the TSan subset could pass without checking.
+if(LIGHTWELL_SANITIZE MATCHES "thread")
+  add_executable(lightwell_tsan_canary sanitizers/tsan_canary.cpp)
+  target_link_libraries(lightwell_tsan_canary PRIVATE lightwell_parallel)
+  add_test(NAME sanitizer.tsan_finds_a_race COMMAND lightwell_tsan_canary)
+  set_tests_properties(sanitizer.tsan_finds_a_race PROPERTIES
+    PASS_REGULAR_EXPRESSION "ThreadSanitizer: data race [^\n]*tsan_canary.cpp:12")
+endif()
+
 # lightwell_test(NAME [COST SECONDS] SOURCES...). COST: about how long the binary's slowest
 # tests take, so that ctest starts them first even in a fresh clone, which has no timings
 # of earlier runs (CTestCostData.txt): else they come last and leave a core idle at the end.

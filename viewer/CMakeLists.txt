@@ -13,4 +13,8 @@ target_sources(lightwell_viewer PRIVATE src/view.cpp src/view_colour.cpp src/vie
 target_link_libraries(lightwell_viewer PRIVATE VTK::RenderingUI VTK::InteractionStyle VTK::RenderingAnnotation VTK::RenderingFreeType VTK::IOImage X11::X11)
 # The final ray-traced pass (render.h): Whitted tracing over the baked radiosities, images.
 target_sources(lightwell_viewer PRIVATE src/render.cpp src/render_frame.cpp src/render_optics.cpp src/render_image.cpp src/render_luminaires.cpp)
-target_link_libraries(lightwell_viewer PRIVATE TBB::tbb)
+target_link_libraries(lightwell_viewer PRIVATE lightwell_parallel)
+lightwell_precompile(lightwell_viewer <Eigen/Core> <Eigen/Geometry> <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+  <tbb/parallel_for.h>)
+# Images name the version that wrote them (the EXR's and PNG's Software attribute).
+set_source_files_properties(src/render_image.cpp PROPERTIES COMPILE_DEFINITIONS LIGHTWELL_VERSION="${PROJECT_VERSION}")

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -426,6 +427,14 @@ long header_face_count(const fs::path &path, const std::string &ext) {
   return -1;
 }
 
+// A count read as a double, as words: exact while it is an integer below 2^53, else "2.4e+45"
+// (a cast to an integer would be undefined past its range).
+std::string count_text(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, n < 9007199254740992.0 ? "%.0f" : "%.3g", n);
+  return buf;
+}
+
 // Checks a PLY or OFF header before OpenMesh reads the file, which loops forever on some
 // malformed PLY headers and allocates whatever counts a header announces: the keywords must
 // be PLY's, the header must end, and the counts must fit the file's size.
@@ -440,7 +449,7 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
   auto too_many = [&](double need, const std::string &what) {
     if (need > size)
       throw InputError(file, "header", "it announces " + what + ", more than a file of " +
-                                           std::to_string((long long)size) + " bytes can hold");
+                                           count_text(size) + " bytes can hold");
   };
   if (ext == ".ply") {
     std::getline(in, line);
@@ -462,6 +471,8 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
         break;
       }
       if (key == "comment" || key == "obj_info" || key.empty()) continue;
+      // A NUL byte ends a word for strtod but not for OpenMesh's stream, which then loops.
+      if (line.find('\0') != std::string::npos) throw InputError(file, where, "a NUL byte in the PLY header");
       // Every other line exactly as the format has it: OpenMesh's header parser reads past
       // its buffers on anything else.
       std::vector<std::string> w{key};
@@ -479,7 +490,7 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
       } else if (key == "element") {
         char *end = nullptr;
         const double n = w.size() == 3 ? std::strtod(w[2].c_str(), &end) : -1;
-        if (w.size() != 3 || *end || n < 0 || n != std::floor(n)) bad("expected \"element NAME COUNT\"");
+        if (w.size() != 3 || end == w[2].c_str() || *end || n < 0 || n != std::floor(n)) bad("expected \"element NAME COUNT\"");
         need += count * std::max(element_bytes, 1.0);
         count = n, element_bytes = 0, has_element = true;
       } else if (key == "property") {
@@ -499,7 +510,7 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
     }
     if (!ended) throw InputError(file, "header", "the PLY header has no end_header");
     need += count * std::max(element_bytes, 1.0);
-    too_many(double(header_bytes) + need, "elements that need at least " + std::to_string((long long)need) + " bytes");
+    too_many(double(header_bytes) + need, "elements that need at least " + count_text(need) + " bytes");
     return;
   }
   // OFF: [ST][C][N][4][n]OFF, then (possibly on the same line) the vertex, face and edge counts.
@@ -535,7 +546,7 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
   double nv = -1, nf = -1;
   if (!(ls >> nv >> nf) || nv < 0 || nf < 0)
     throw InputError(file, "line " + std::to_string(line_no), "the OFF header needs vertex and face counts");
-  too_many(nv * 6 + nf * 8, std::to_string((long long)nv) + " vertices and " + std::to_string((long long)nf) + " faces");
+  too_many(nv * 6 + nf * 8, count_text(nv) + " vertices and " + count_text(nf) + " faces");
 }
 
 // Whether an OFF file's header says BINARY (its body is then not text).

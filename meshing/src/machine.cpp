@@ -25,7 +25,7 @@ double cgroup_room_bytes() {
   std::ifstream cg("/proc/self/cgroup");
   for (std::string line; std::getline(cg, line);)
     if (line.rfind("0::", 0) == 0) group = line.substr(3);
-  for (const std::string dir : {"/sys/fs/cgroup" + group, std::string("/sys/fs/cgroup")}) {
+  for (const std::string &dir : {"/sys/fs/cgroup" + group, std::string("/sys/fs/cgroup")}) {
     const double max = read_number((dir + "/memory.max").c_str());
     if (max > 0) return std::max(0.0, max - read_number((dir + "/memory.current").c_str()));
   }

@@ -2,8 +2,8 @@
 #include "lightwell/meshing.h"
 
 #include "refine.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -406,7 +406,7 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
     for (auto &r : planar_regions(scene.triangles, members)) regions.push_back(std::move(r));
 
   std::vector<RegionPatches> refined(regions.size());
-  tbb::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
+  lw::par::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
     const InputTriangle &first = scene.triangles[regions[r][0]];
     try {
       refined[r] = refine_region_3d(scene.triangles, regions[r], target_edge_m(scene, first));

@@ -12,6 +12,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -146,9 +148,12 @@ Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris_
   // What refinement to `max_edge` should make: the area's triangles and the boundary's
   // splits. Refinement that inserts far more vertices than that is running away (angles of
   // a needle, far sharper than the 20.7° it works to, can make it insert points without end).
+  // The bundled scenes and the three Honeybee models reach at most 3.6 times it with the
+  // angle bound; the size bound alone makes about what it estimates. A needle reaches any cap
+  // (a 367-byte PLY took 10 s to reach 50 times it), so the caps stay close: 10 times with the
+  // angle bound, 5 times without.
   const double expected = area / (0.25 * max_edge * max_edge) + boundary / max_edge + double(tris.size());
-  const double cap = 1000 + 50 * expected;
-  auto triangulate = [&](CDT &cdt, double aspect_bound) {
+  auto triangulate = [&](CDT &cdt, double aspect_bound, double cap) {
     for (std::size_t i = 0; i < tris.size(); ++i) {
       const auto &t = tris[i];
       Point p[3] = {{t[0].x(), t[0].y()}, {t[1].x(), t[1].y()}, {t[2].x(), t[2].y()}};
@@ -172,10 +177,11 @@ Refined2D refine_region(const std::vector<std::array<Eigen::Vector2d, 3>> &tris_
   Refined2D out;
   CDT cdt;
   try {
-    if (!triangulate(cdt, 0.125)) {
+    if (!triangulate(cdt, 0.125, 1000 + 10 * expected)) {
       out.size_only = true;
       cdt.clear();
-      if (!triangulate(cdt, 0.0))
+      const double cap = 1000 + 5 * expected;
+      if (!triangulate(cdt, 0.0, cap))
         throw std::length_error("meshing ran away: over " + std::to_string(long(cap)) + " vertices, against about " +
                                 std::to_string(long(expected)) + " expected");
     }

@@ -18,8 +18,8 @@
 #include "lightwell/daylight.h"
 #include "lightwell/progress.h"
 #include "lightwell/sampling.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -128,7 +128,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
   const std::size_t nh = weather.hours.size();
   std::vector<HourSun> year(nh);
   std::vector<Sky> skies(nh);
-  tbb::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
     skies[i] = weather_sky(weather, weather.hours[i], an.ground_reflectance, an.north_deg);
     HourSun &h = year[i];
     h.dark = !(skies[i].diffuse_horizontal_lx > 0);
@@ -151,7 +151,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
   // nearest (within two patch heights) that holds it, else the nearest alone (at the edge of
   // the year's path).
   const double near_cos = std::cos(2 * 90.0 / (7 * an.sun_subdivisions + 0.5) * kDeg);
-  tbb::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
     HourSun &h = year[i];
     if (!(h.sun_normal_lx > 0)) return;
     std::array<std::pair<double, int>, 4> near;
@@ -199,7 +199,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     ps.resize(grid.points.size());
     std::vector<std::uint64_t> cast(ps.size(), 0);
     Progress progress("annual: grid " + grid.name + " (sky)", ps.size());
-    tbb::parallel_for(std::size_t(0), ps.size(), [&](std::size_t k) {
+    lw::par::parallel_for(std::size_t(0), ps.size(), [&](std::size_t k) {
       Point &p = ps[k];
       p.x = grid.points[k].position_m;
       p.n = grid.points[k].normal;
@@ -239,7 +239,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     // The grids' gathers, with ε from the overcast sky's light.
     for (std::size_t g = 0; g < points.size(); ++g) {
       Progress progress("annual: grid " + scene.grids[g].name + " (gathers)", points[g].size());
-      tbb::parallel_for(std::size_t(0), points[g].size(), [&](std::size_t k) {
+      lw::par::parallel_for(std::size_t(0), points[g].size(), [&](std::size_t k) {
         Point &p = points[g][k];
         double direct = 0;
         for (std::size_t j = 0; j < p.direct.patch.size(); ++j) direct += p.direct.coef[j] * reference_fine[p.direct.patch[j]];
@@ -254,7 +254,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     leaf_normal.resize(nl);
     std::vector<std::uint64_t> cast(nl, 0);
     Progress progress("annual: leaves (sky)", nl);
-    tbb::parallel_for(std::size_t(0), nl, [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), nl, [&](std::size_t i) {
       const std::uint32_t id = hs.leaf_nodes[i];
       const hr::Node &nd = hs.h.node(id);
       leaf_tri[i] = hs.h.triangle(hs.h.ref(id));
@@ -284,7 +284,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
     }
     const Vec3 s = sun_dir[r - nk];
     std::vector<std::uint64_t> cast(nl, 0);
-    tbb::parallel_for(std::size_t(0), nl, [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), nl, [&](std::size_t i) {
       const double c = leaf_normal[i].dot(s);
       if (!(c > 0)) return;
       detail::Rng rng(detail::hash3(st.form_factors.seed, kLeafSunSalt ^ r, std::uint64_t(i)));
@@ -300,7 +300,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
   };
   many.done = [&](std::size_t r, const HierarchicalSolve &hs) {
     for (std::size_t g = 0; g < points.size(); ++g)
-      tbb::parallel_for(std::size_t(0), points[g].size(), [&](std::size_t k) {
+      lw::par::parallel_for(std::size_t(0), points[g].size(), [&](std::size_t k) {
         coef[g][k * nrhs + r] = luminance_y(hr::replay_gather(hs, points[g][k].gather));
       });
     rhs_progress->add();
@@ -331,7 +331,7 @@ AnnualResult annual_daylight(const Scene &scene_in, const PatchMesh &mesh, const
   {
     // Each hour's sky by patches (means, and slopes over the fine ones), then every point.
     Progress progress("annual: hours", nh);
-    tbb::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), nh, [&](std::size_t i) {
       const HourSun &h = year[i];
       if (h.dark) {
         progress.add();
@@ -400,7 +400,7 @@ void annual_metrics(AnnualGrid &ag, const std::vector<std::uint8_t> &occupied, c
   ag.da.assign(np, 0.0);
   ag.cda.assign(np, 0.0);
   ag.sun_hours.assign(np, 0);
-  tbb::parallel_for(std::size_t(0), np, [&](std::size_t k) {
+  lw::par::parallel_for(std::size_t(0), np, [&](std::size_t k) {
     double da = 0, cda = 0;
     int sun_hours = 0;
     for (std::size_t i = 0; i < nh; ++i) {

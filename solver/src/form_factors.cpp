@@ -7,10 +7,10 @@
 #include "ff_kernels.h"
 
 #include "lightwell/progress.h"
+#include "lw_parallel.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -327,7 +327,7 @@ std::vector<float> FormFactors::dense_matrix(FormFactorDiagnostics *diag) const 
   std::vector<float> F(n * n, 0.0f);
   tbb::combinable<RowStats> stats;
   Progress progress("form factors", n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const tbb::blocked_range<std::size_t> &r) {
+  lw::par::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const tbb::blocked_range<std::size_t> &r) {
     RowStats &st = stats.local();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       RowStats row;
@@ -365,7 +365,7 @@ FormFactorDiagnostics diagnose(const PatchMesh &mesh, const std::vector<float> &
   };
   tbb::combinable<Rec> rec;
   const double significant = 1.0 / double(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const tbb::blocked_range<std::size_t> &r) {
+  lw::par::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const tbb::blocked_range<std::size_t> &r) {
     Rec &local = rec.local();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       double s = 0;

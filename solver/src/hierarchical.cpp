@@ -7,8 +7,8 @@
 #include "convergence.h"
 #include "direct_light.h"
 #include "transport.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -42,7 +42,7 @@ Rgb reduce(std::size_t n, F f) {
   constexpr std::size_t kChunk = 4096;
   const std::size_t m = (n + kChunk - 1) / kChunk;
   std::vector<Rgb> part(m, Rgb::Zero());
-  tbb::parallel_for(std::size_t(0), m, [&](std::size_t c) {
+  lw::par::parallel_for(std::size_t(0), m, [&](std::size_t c) {
     Rgb s = Rgb::Zero();
     for (std::size_t i = c * kChunk, e = std::min(n, i + kChunk); i < e; ++i) s += f(i);
     part[c] = s;
@@ -146,7 +146,7 @@ void Solver::init_elements(std::uint32_t first) {
   daylight_lx_.resize(n, Rgb::Zero());
   direct_partial_.resize(n, 0);
   node_h_.resize(n, Rgb::Zero());
-  tbb::parallel_for(std::size_t(first), n, [&](std::size_t id) {
+  lw::par::parallel_for(std::size_t(first), n, [&](std::size_t id) {
     const Node &nd = h_->node(std::uint32_t(id));
     if (!nd.is_element()) return;
     const Material &m = scene_.materials[mesh_[nd.patch].material];
@@ -476,7 +476,7 @@ void Solver::run() {
       // Links that the new estimate no longer accepts give way to their children's.
       std::vector<std::vector<std::pair<NodeRef, NodeRef>>> kids(links_.size());
       std::vector<std::uint8_t> split(links_.size(), 0);
-      tbb::parallel_for(std::size_t(0), links_.size(),
+      lw::par::parallel_for(std::size_t(0), links_.size(),
                         [&](std::size_t e) { split[e] = refiner.recheck(links_[e], pool_, &kids[e]); });
       pairs.clear();
       std::size_t splits = 0;

@@ -7,8 +7,8 @@
 #include "ff_kernels.h"
 
 #include "lightwell/progress.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -93,7 +93,7 @@ PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine
     // Daylight on every patch: the sky is everywhere, so no culling by cluster.
     Progress progress("daylight", n);
     std::vector<std::uint64_t> cast(n, 0);
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), n, [&](std::size_t i) {
       const Patch &p = h.mesh()[i];
       bool part = false;
       out.daylight[i] = direct::daylight_on_triangle(*sky, p.v, p.normal, i, ff.seed, samples, rays, &cast[i], &part);
@@ -113,7 +113,7 @@ PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine
     while (!frontier.empty()) {
       std::vector<std::vector<std::uint32_t>> next(frontier.size());
       std::vector<std::uint64_t> cast(frontier.size(), 0);
-      tbb::parallel_for(std::size_t(0), frontier.size(), [&](std::size_t i) {
+      lw::par::parallel_for(std::size_t(0), frontier.size(), [&](std::size_t i) {
         const std::uint32_t id = frontier[i];
         const Node &nd = h.node(id);
         if (nd.is_element()) {
@@ -141,7 +141,7 @@ PatchDirect patch_direct(const Scene &scene, const Hierarchy &h, const RayEngine
     std::vector<Rgb> e(patches.size());
     std::vector<std::uint8_t> partial(patches.size());
     std::vector<std::uint64_t> cast(patches.size(), 0);
-    tbb::parallel_for(std::size_t(0), patches.size(), [&](std::size_t k) {
+    lw::par::parallel_for(std::size_t(0), patches.size(), [&](std::size_t k) {
       const Patch &p = h.mesh()[patches[k]];
       bool part = false;
       e[k] = direct::point_light_on_triangle(light, l, p.v, p.normal, p.area_m2, patches[k], ff.seed, samples, rays,

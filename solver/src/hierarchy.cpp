@@ -2,8 +2,8 @@
 #include "hierarchy.h"
 
 #include "lightwell/sampling.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -185,7 +185,7 @@ Hierarchy::Hierarchy(const PatchMesh &mesh) : mesh_(mesh) {
   for (std::size_t k = 0; k < n; ++k) area_prefix_[k + 1] = area_prefix_[k] + mesh[order_[k]].area_m2;
 
   // Tighten every cluster's sphere to the farthest corner of its patches.
-  tbb::parallel_for(std::size_t(n), nodes_.size(), [&](std::size_t id) {
+  lw::par::parallel_for(std::size_t(n), nodes_.size(), [&](std::size_t id) {
     Node &nd = nodes_[id];
     double r2 = 0;
     for (std::uint32_t k = nd.leaf_begin; k < nd.leaf_end; ++k)

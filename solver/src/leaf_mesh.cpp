@@ -6,8 +6,8 @@
 // of some leaf of the same region: looking up the midpoint of each leaf edge among the
 // region's corners finds them all, recursively for deeper splits.
 #include "hierarchical.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <numeric>
@@ -37,7 +37,7 @@ PatchMesh conforming_leaf_mesh(const Hierarchy &h, const std::vector<std::uint32
                                std::vector<std::uint32_t> *face_leaf) {
   const PatchMesh &mesh = h.mesh();
   std::vector<std::array<Vec3, 3>> tri(leaves.size());
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t i) { tri[i] = h.triangle(h.ref(leaves[i])); });
+  lw::par::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t i) { tri[i] = h.triangle(h.ref(leaves[i])); });
   // Corners per region (only regions with a split element can have T-vertices).
   std::vector<char> split_region(std::size_t(mesh.region_count()), 0);
   for (std::uint32_t id : leaves)
@@ -51,7 +51,7 @@ PatchMesh conforming_leaf_mesh(const Hierarchy &h, const std::vector<std::uint32
   // Each leaf's polygon with its T-vertices, then its triangles: the leaf itself, or a fan
   // about its centroid through them.
   std::vector<std::vector<InputTriangle>> faces(leaves.size());
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t i) {
     const Patch &p = mesh[h.node(leaves[i]).patch];
     const auto &t = tri[i];
     std::vector<Vec3> poly;

@@ -7,9 +7,9 @@
 
 #include "lightwell/progress.h"
 #include "lightwell/sampling.h"
+#include "lw_parallel.h"
 
 #include <Eigen/Dense>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -104,13 +104,13 @@ GridResult direct::illuminance_over_grid(const Scene &scene, const Grid &grid, c
   std::vector<double> daylight_lx;
   if (const auto sky = sky_of(scene)) {
     daylight_lx.resize(grid.points.size());
-    tbb::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
+    lw::par::parallel_for(std::size_t(0), grid.points.size(), [&](std::size_t k) {
       const GridPoint &gp = grid.points[k];
       daylight_lx[k] = sky_illuminance_lx(*sky, rays, gp.position_m, gp.normal) +
                        sun_illuminance_lx(*sky, rays, gp.position_m, gp.normal);
     });
   }
-  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+  lw::par::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
     for (std::size_t k = b * kBlock; k < std::min(grid.points.size(), (b + 1) * kBlock); ++k) {
       const GridPoint &gp = grid.points[k];
       PointIlluminance &pi = out.points[k];
@@ -154,7 +154,7 @@ std::vector<Rgb> point_source_irradiance(const Scene &scene, const PatchMesh &me
   const int samples = std::max(1, ff.rays_per_pair);
   std::vector<std::uint64_t> cast(n, 0);
   Progress progress("point sources", n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     const Patch &p = mesh[i];
     for (std::size_t l = 0; l < scene.lights.size(); ++l) {
       bool partial = false;
@@ -179,7 +179,7 @@ std::vector<Rgb> daylight_irradiance(const Scene &scene, const PatchMesh &mesh, 
   std::vector<std::uint64_t> cast(n, 0);
   const int samples = std::max(1, ff.rays_per_pair);
   Progress progress("daylight", n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     const Patch &p = mesh[i];
     bool partial = false;
     E[i] = direct::daylight_on_triangle(*sky, p.v, p.normal, i, ff.seed, samples, rays, &cast[i], &partial);
@@ -193,7 +193,7 @@ std::vector<Rgb> daylight_irradiance(const Scene &scene, const PatchMesh &mesh, 
 std::vector<Rgb> vertex_values(const PatchMesh &pm, const std::vector<Rgb> &values) {
   const OMesh &m = pm.mesh();
   std::vector<Rgb> out(m.n_vertices(), Rgb(0, 0, 0));
-  tbb::parallel_for(std::size_t(0), m.n_vertices(), [&](std::size_t vi) {
+  lw::par::parallel_for(std::size_t(0), m.n_vertices(), [&](std::size_t vi) {
     const OMesh::VertexHandle v = m.vertex_handle(static_cast<unsigned>(vi));
     double area = 0;
     Rgb mean(0, 0, 0);

@@ -3,9 +3,9 @@
 #include "links.h"
 
 #include "ff_kernels.h"
+#include "lw_parallel.h"
 
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -634,7 +634,7 @@ RefineOutput Refiner::refine(const std::vector<std::pair<NodeRef, NodeRef>> &pai
   std::iota(order.begin(), order.end(), 0u);
   std::mt19937 shuffle(0x6c69676874ull);
   for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[shuffle() % k]);
-  tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t k) {
+  lw::par::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t k) {
     const std::size_t i = order[k];
     Work w;
     w.quad = scratch.local().quad.get();
@@ -671,7 +671,7 @@ std::vector<std::pair<NodeRef, NodeRef>> Refiner::expand_root(std::size_t target
   tbb::enumerable_thread_specific<Scratch> scratch;
   while (!wave.empty() && wave.size() < target) {
     std::vector<Work> works(wave.size());
-    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), wave.size(), [&](std::size_t i) {
       works[i].quad = scratch.local().quad.get();
       evaluate(wave[i].first, wave[i].second, works[i]);
     });

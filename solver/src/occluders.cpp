@@ -2,8 +2,8 @@
 #include "occluders.h"
 
 #include "lightwell/sampling.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -53,7 +53,7 @@ OccluderSet::OccluderSet(const PatchMesh &mesh, double tolerance_m, double epsil
   std::atomic<std::uint64_t> work{0};
   std::atomic<std::size_t> occluders{0};
   std::atomic<bool> gave_up{false};
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     if (gave_up.load(std::memory_order_relaxed)) return;
     const Patch &p = mesh[i];
     const double offset = p.normal.dot(p.v[0]);

@@ -4,9 +4,9 @@
 
 #include "convergence.h"
 #include "hierarchical.h"
+#include "lw_parallel.h"
 
 #include <Eigen/Dense>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -52,7 +52,7 @@ struct System {
 double relative_residual(const System &s, const std::vector<float> &F, const Channels &B) {
   double worst = 0;
   std::vector<double> res(s.n * 3), flux(s.n * 3);
-  tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
     const float *row = F.data() + i * s.n;
     double g[3];
     gather(row, B, s.n, g);
@@ -103,7 +103,7 @@ void gather_sweeps(const System &s, const std::vector<float> &F, bool jacobi, co
   std::unique_ptr<ConvergenceProgress> progress;
   for (int it = 1; it <= st.max_iterations; ++it) {
     if (jacobi) {
-      tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) { update(i, next); });
+      lw::par::parallel_for(std::size_t(0), s.n, [&](std::size_t i) { update(i, next); });
       std::swap(B, next);
     } else {
       // Gauss-Seidel is sequential in i by nature; each row's dot product is the work.
@@ -142,7 +142,7 @@ void direct_lu(const System &s, const std::vector<float> &F, RadiositySolution &
 // Incident illuminance H_i = Σ_j F_ij B_j (lx per channel), from the dense matrix.
 Channels gather_irradiance(const System &s, const std::vector<float> &F, const Channels &B) {
   Channels H(s.n);
-  tbb::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
+  lw::par::parallel_for(std::size_t(0), s.n, [&](std::size_t i) {
     const float *row = F.data() + i * s.n;
     double g[3];
     gather(row, B, s.n, g);
@@ -219,7 +219,7 @@ void progressive(const Scene &scene, const System &s, const FormFactors &ff, con
       return unshot_flux[a] != unshot_flux[b] ? unshot_flux[a] > unshot_flux[b] : a < b;
     });
     std::vector<std::unique_ptr<SparseColumn>> fresh(k);
-    tbb::parallel_for(std::size_t(0), k, [&](std::size_t b) {
+    lw::par::parallel_for(std::size_t(0), k, [&](std::size_t b) {
       if (!cache[order[b]]) fresh[b] = std::make_unique<SparseColumn>(sparse_column(ff, s, order[b]));
     });
     for (std::size_t b = 0; b < k; ++b) {

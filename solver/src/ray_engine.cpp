@@ -2,12 +2,12 @@
 #include "lightwell/form_factors.h"
 
 #include "lightwell/sampling.h"
+#include "lw_parallel.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -349,7 +349,7 @@ std::uint64_t RayEngine::cast_random_segments(std::uint64_t n, std::uint64_t see
   if (m.patches == 0 || n == 0) return 0;
   constexpr std::uint64_t kBlock = 4096;  // rays per independently seeded block
   const std::uint64_t blocks = (n + kBlock - 1) / kBlock;
-  return tbb::parallel_reduce(
+  return lw::par::parallel_reduce(
       tbb::blocked_range<std::uint64_t>(0, blocks), std::uint64_t(0),
       [&](const tbb::blocked_range<std::uint64_t> &r, std::uint64_t seen) {
         for (std::uint64_t b = r.begin(); b != r.end(); ++b) {

@@ -1,7 +1,7 @@
 // The transport operator (transport.h).
 #include "transport.h"
+#include "lw_parallel.h"
 
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 
@@ -34,7 +34,7 @@ Transport::Transport(const Hierarchy &h, const std::vector<Link> &links, const s
 void Transport::pull(const std::vector<Rgb> &b) {
   const Hierarchy &H = h_;
   for (std::size_t d = levels_.size(); d-- > 0;) {
-    tbb::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
       const std::uint32_t id = levels_[d][i];
       const Node &nd = H.node(id);
       if (nd.is_leaf()) {
@@ -62,7 +62,7 @@ void Transport::pull(const std::vector<Rgb> &b) {
 void Transport::apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) {
   const Hierarchy &H = h_;
   pull(b);
-  tbb::parallel_for(std::size_t(0), H.size(), [&](std::size_t id) {
+  lw::par::parallel_for(std::size_t(0), H.size(), [&](std::size_t id) {
     const Node &nd = H.node(std::uint32_t(id));
     for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count; ++g) {
       h0_[g] = Rgb::Zero();
@@ -94,7 +94,7 @@ void Transport::apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) {
     }
   });
   for (std::size_t d = 0; d < levels_.size(); ++d) {
-    tbb::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
+    lw::par::parallel_for(std::size_t(0), levels_[d].size(), [&](std::size_t i) {
       const Node &nd = H.node(levels_[d][i]);
       for (std::uint32_t g = nd.group_begin; g < nd.group_begin + nd.group_count; ++g) {
         const Group &G = H.group(g);
@@ -107,7 +107,7 @@ void Transport::apply(const std::vector<Rgb> &b, std::vector<Rgb> &h) {
     });
   }
   h.resize(leaves_.size());
-  tbb::parallel_for(std::size_t(0), leaves_.size(),
+  lw::par::parallel_for(std::size_t(0), leaves_.size(),
                     [&](std::size_t i) { h[i] = h0_[H.node(leaves_[i]).group_begin]; });
 }
 

@@ -5,7 +5,7 @@ set(LIGHTWELL_FUZZ_TARGETS obj mtl ply off hbjson gltf scene manifest lwb ies ld
 
 add_library(lightwell_fuzz_targets OBJECT fuzz_support.cpp targets.cpp
   ${CMAKE_SOURCE_DIR}/app/batch.cpp ${CMAKE_SOURCE_DIR}/app/sha256.cpp)
-target_link_libraries(lightwell_fuzz_targets PUBLIC lightwell::solver nlohmann_json::nlohmann_json lightwell_warnings)
+target_link_libraries(lightwell_fuzz_targets PUBLIC lightwell::solver nlohmann_json::nlohmann_json OpenSSL::Crypto lightwell_warnings)
 target_compile_definitions(lightwell_fuzz_targets PRIVATE LIGHTWELL_DATA_DIR="${LIGHTWELL_DATA_DIR}"
   LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   LIGHTWELL_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,7 @@
 // A frame: tiles in parallel, stratified or adaptive supersampling of each pixel through
 // Renderer::Impl's camera samples.
 #include "render_impl.h"
+#include "lw_parallel.h"
 
 namespace lw {
 
@@ -72,7 +73,7 @@ RenderResult Renderer::render(const View &view, const RenderSettings &s) const {
 
   const auto t0 = std::chrono::steady_clock::now();
   Progress progress("render " + view.name, std::size_t(tx) * std::size_t(ty));
-  tbb::parallel_for(tbb::blocked_range<int>(0, tx * ty, 1), [&](const tbb::blocked_range<int> &r) {
+  lw::par::parallel_for(tbb::blocked_range<int>(0, tx * ty, 1), [&](const tbb::blocked_range<int> &r) {
     Counters count;
     Impl::Ctx ctx{s, count};
     std::uint64_t n_samples = 0;

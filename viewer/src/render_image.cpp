@@ -40,7 +40,7 @@ void write_atomic(const std::string &path, const Image &img, OIIO::TypeDesc type
   OIIO::ImageSpec spec(img.width, img.height, img.channels, type);
   if (!img.channel_names.empty() && int(img.channel_names.size()) == img.channels) spec.channelnames = img.channel_names;
   if (compress) spec.attribute("compression", "zip");
-  spec.attribute("Software", "lightwell 0.1.0");
+  spec.attribute("Software", "lightwell " LIGHTWELL_VERSION);
   // No DateTime (OpenImageIO writes the clock's otherwise): an image is a function of its
   // inputs alone, byte for byte (docs/solver.md, determinism); the file's mtime says when.
   spec.attribute("DateTime", "");

@@ -10,9 +10,9 @@
 #include "lightwell/progress.h"
 #include "render_luminaires.h"
 #include "render_sampling.h"
+#include "lw_parallel.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -284,7 +284,7 @@ struct Renderer::Impl {
       std::vector<std::vector<float>> cols(emitters.size());
       {
         Progress progress("final gather: emitters", emitters.size());
-        tbb::parallel_for(std::size_t(0), emitters.size(), [&](std::size_t e) {
+        lw::par::parallel_for(std::size_t(0), emitters.size(), [&](std::size_t e) {
           ff->column(emitters[e].patch, cols[e]);
           progress.add();
         });
