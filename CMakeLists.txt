@@ -37,9 +37,12 @@ add_library(lightwell_warnings INTERFACE)
 target_compile_options(lightwell_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
 # lightwell_precompile(TARGET HEADER...): a precompiled header of the standard library and the
-# given external headers (Eigen, OpenMesh, TBB, nlohmann::json, CLI11), which most of the
-# target's translation units parse: scene.h alone costs 3.5 s of parsing for Eigen. Parsed
-# once per target, they take a quarter off a clean build (docs/hardening.md, CI).
+# given external headers (Eigen, OpenMesh, TBB, nlohmann::json), which most of the target's
+# translation units parse: scene.h alone costs 3.5 s of parsing for Eigen. Measured in a clean
+# build on two cores (2026-12-17), the solver's and the viewer's save 29 s and 20 s of their
+# 236 s and 106 s, the meshing library's about breaks even (its PCH takes 18 s to build);
+# the app's cost more than they saved (CLI11 and json at -O1 are codegen, not parsing), and
+# it has none.
 function(lightwell_precompile target)
   target_precompile_headers(${target} PRIVATE
     <algorithm> <array> <atomic> <chrono> <cmath> <cstdint> <cstdio> <cstdlib> <cstring>

@@ -5,8 +5,6 @@ target_link_libraries(lightwell PRIVATE lightwell::viewer CLI11::CLI11 TBB::tbb 
 # CLI11's and nlohmann::json's templates, whose -O3 code buys nothing here; -O1 compiles it in
 # about 60 % of the time (36 s against 62 s for cmd_solve.cpp). The libraries keep their -O3.
 target_compile_options(lightwell PRIVATE $<$<CONFIG:Release>:-O1>)
-lightwell_precompile(lightwell <Eigen/Core> <Eigen/Geometry> <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-  <nlohmann/json.hpp> <CLI/CLI.hpp>)
 # The one place the version is written (project() in the top CMakeLists.txt): --version
 # prints it, and a batch's inputs hash holds it, so that another version solves again.
 target_compile_definitions(lightwell PRIVATE LIGHTWELL_VERSION="${PROJECT_VERSION}")

@@ -427,8 +427,8 @@ long header_face_count(const fs::path &path, const std::string &ext) {
   return -1;
 }
 
-// A count read as a double, as words: exact while it is an integer below 2^53, else "2.4e+45"
-// (a cast to an integer would be undefined past its range).
+// A count read as a double, for an error message: exact while it is an integer below 2^53,
+// else "2.4e+45" (a cast to an integer would be undefined past its range).
 std::string count_text(double n) {
   char buf[32];
   std::snprintf(buf, sizeof buf, n < 9007199254740992.0 ? "%.0f" : "%.3g", n);
@@ -490,7 +490,8 @@ void check_openmesh_header(const fs::path &path, const std::string &ext) {
       } else if (key == "element") {
         char *end = nullptr;
         const double n = w.size() == 3 ? std::strtod(w[2].c_str(), &end) : -1;
-        if (w.size() != 3 || end == w[2].c_str() || *end || n < 0 || n != std::floor(n)) bad("expected \"element NAME COUNT\"");
+        if (w.size() != 3 || end == w[2].c_str() || *end || n < 0 || n != std::floor(n))
+          bad("expected \"element NAME COUNT\"");
         need += count * std::max(element_bytes, 1.0);
         count = n, element_bytes = 0, has_element = true;
       } else if (key == "property") {

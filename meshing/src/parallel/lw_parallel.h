@@ -45,8 +45,6 @@ namespace lw::par {
 
 namespace detail {
 
-// chunk(k) for k in [0, chunks), on up to max_concurrency threads (the caller one of them);
-// the first exception thrown is rethrown after every thread has joined.
 // The threads TBB would use here: the arena's, within a tbb::global_control limit (--threads).
 inline std::size_t max_threads() {
   const std::size_t arena = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
@@ -54,6 +52,8 @@ inline std::size_t max_threads() {
       1, std::min(arena, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
 }
 
+// chunk(k) for k in [0, chunks), on up to max_threads() threads (the caller one of them);
+// the first exception thrown is rethrown after every thread has joined.
 template <class Chunk> void run_chunks(std::size_t chunks, const Chunk &chunk) {
   const std::size_t threads = std::min(chunks, max_threads());
   std::atomic<std::size_t> next{0};
