@@ -54,6 +54,15 @@ add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(viewer)
 add_subdirectory(app)
+# The libraries are static, and the Python module links them into a shared object, so they
+# are position-independent (the executables and tests keep -fPIE, which their shared
+# precompiled header is built with).
+set_target_properties(lightwell_meshing lightwell_solver lightwell_viewer PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The Python package (needs pybind11 and Python's headers; without them, none).
+option(LIGHTWELL_PYTHON "Build the Python package (python/)" ON)
+if(LIGHTWELL_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(LIGHTWELL_BUILD_TESTS)
   enable_testing()

@@ -1,9 +1,9 @@
 // lightwell render OUTDIR|SCENE -o IMAGE.exr|IMAGE.png: the final ray-traced pass over a
 // baked solution (docs/render.md). Given a scene file it solves first.
 #include "commands.h"
-#include "solve_job.h"
 
 #include "lightwell/render.h"
+#include "lightwell/solve_job.h"
 
 #include <nlohmann/json.hpp>
 
@@ -83,13 +83,12 @@ int run_render(const RenderOptions &o) {
   } else {
     Scene scene = load_scene(o.input);
     for (const auto &w : scene.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
-    SolveSettings st;
-    apply_scene_solver_settings(scene, st);
+    const SolveSettings st = solve_settings_of(scene);
     const bool temp = o.solve_dir.empty();
     const fs::path dir = temp ? make_temp_dir() : fs::path(o.solve_dir);
     try {
-      const SolveJobResult r = run_solve_job(scene, st, dir.string());
-      std::printf("solved     %s: %zu patches, %s, %d %s, residual %.3g%s%s\n", scene.name.c_str(), r.patches,
+      const SolvedScene r = solve_to(scene, st, dir.string());
+      std::printf("solved     %s: %zu patches, %s, %d %s, residual %.3g%s%s\n", scene.name.c_str(), r.meshing.patches,
                   method_name(r.solution.method), r.solution.iterations,
                   r.solution.method == SolveMethod::Progressive ? "shots" : "sweeps", r.solution.residual,
                   temp ? "" : " -> ", temp ? "" : dir.string().c_str());

@@ -1,300 +1,16 @@
-// lightwell solve SCENE -o OUTDIR: the main job. Meshes, computes form factors, solves the
-// radiosity system, and writes the solution, grids, baked file and report.
+// lightwell solve SCENE -o OUTDIR: the main job (lightwell/solve_job.h), and lightwell
+// daylight, which solves under a sky or through a year of weather: options and messages.
 #include "commands.h"
-#include "solve_job.h"
 
 #include "lightwell/annual.h"
 #include "lightwell/daylight.h"
-#include "lightwell/progress.h"
 #include "lightwell/radiosity.h"
+#include "lightwell/solve_job.h"
 
-#include <nlohmann/json.hpp>
-
-
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
-#include <sstream>
 
 namespace lw::app {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-
-void apply_scene_solver_settings(const Scene &scene, SolveSettings &st) {
-  st.method = parse_method(scene.solver.method);
-  st.tolerance = scene.solver.tolerance;
-  st.progressive_tolerance = scene.solver.progressive_tolerance;
-  st.max_iterations = scene.solver.max_iterations;
-  st.memory_budget_gib = scene.solver.memory_budget_gib;
-  st.form_factors.rays_per_pair = scene.solver.rays_per_pair;
-  st.form_factors.seed = scene.solver.seed;
-  st.hierarchical.link_tolerance = scene.solver.link_tolerance;
-  st.hierarchical.min_element_m = scene.solver.min_element_m;
-}
-
-// Daylight factors mean something for daylight alone, from a sky without sunlight.
-bool daylight_factors_apply(const Scene &scene) {
-  if (!scene.sky || scene.sky->direct_normal_lx > 0 || !(scene.sky->diffuse_horizontal_lx > 0)) return false;
-  if (!scene.lights.empty()) return false;
-  for (const Material &m : scene.materials)
-    if (m.emissive()) return false;
-  return true;
-}
-
-namespace {
-
-// A grid's points; with daylight factors, a DF_percent column.
-std::string grid_csv(const GridResult &g, const DaylightFactorSummary *df) {
-  std::ostringstream out;
-  out.precision(9);
-  out << "x,y,z,nx,ny,nz,E_lx,E_direct_lx,E_indirect_lx" << (df ? ",DF_percent" : "") << "\n";
-  for (std::size_t k = 0; k < g.points.size(); ++k) {
-    const PointIlluminance &p = g.points[k];
-    out << p.position_m.x() << ',' << p.position_m.y() << ',' << p.position_m.z() << ',' << p.normal.x() << ','
-        << p.normal.y() << ',' << p.normal.z() << ',' << p.total_lx() << ',' << p.direct_lx << ',' << p.indirect_lx;
-    if (df) out << ',' << df->df_percent[k];
-    out << '\n';
-  }
-  return out.str();
-}
-
-// The daylight factor summary of every grid, a line each.
-std::string daylight_factor_csv(const std::vector<GridResult> &grids, const std::vector<DaylightFactorSummary> &df) {
-  std::ostringstream out;
-  out.precision(6);
-  out << "grid,points,area_m2,DF_mean_percent,DF_median_percent,DF_min_percent,DF_max_percent,"
-         "share_at_or_above_2_percent,area_at_or_above_2_percent_m2\n";
-  for (std::size_t i = 0; i < grids.size(); ++i) {
-    const DaylightFactorSummary &d = df[i];
-    out << grids[i].name << ',' << grids[i].points.size() << ',' << d.area_m2 << ',' << d.mean_percent << ','
-        << d.median_percent << ',' << d.min_percent << ',' << d.max_percent << ',' << d.fraction_above << ','
-        << d.area_above_m2 << '\n';
-  }
-  return out.str();
-}
-
-void write_grid_vtp(const std::string &path, const GridResult &g) {
-  std::vector<Vec3> pts, nrm;
-  VtkArray e{"E_lx", 1, {}}, ed{"E_direct_lx", 1, {}}, ei{"E_indirect_lx", 1, {}};
-  for (const auto &p : g.points) {
-    pts.push_back(p.position_m);
-    nrm.push_back(p.normal);
-    e.values.push_back(p.total_lx());
-    ed.values.push_back(p.direct_lx);
-    ei.values.push_back(p.indirect_lx);
-  }
-  write_points_vtp(path, pts, nrm, {e, ed, ei});
-}
-
-VtkArray rgb_array(const std::string &name, const std::vector<Rgb> &v, double scale = 1) {
-  VtkArray a{name, 3, {}};
-  a.values.reserve(v.size() * 3);
-  for (const auto &c : v) a.values.insert(a.values.end(), {c[0] * scale, c[1] * scale, c[2] * scale});
-  return a;
-}
-
-VtkArray y_array(const std::string &name, const std::vector<Rgb> &v, double scale = 1) {
-  VtkArray a{name, 1, {}};
-  for (const auto &c : v) a.values.push_back(luminance_y(c) * scale);
-  return a;
-}
-
-}  // namespace
-
-SolveJobResult run_solve_job(const Scene &scene, const SolveSettings &st, const std::string &outdir) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  SolveJobResult res;
-  begin_outputs(outdir);
-  fs::create_directories(fs::path(outdir) / "grids");
-
-  auto t = Clock::now();
-  MeshingStats ms;
-  PatchMesh mesh;
-  {
-    Progress p("meshing", 1);
-    mesh = mesh_scene(scene, &ms);
-    p.add();
-  }
-  const double t_mesh = std::chrono::duration<double>(Clock::now() - t).count();
-  t = Clock::now();
-  RayEngine rays(mesh, scene.materials);
-  const double t_bvh = std::chrono::duration<double>(Clock::now() - t).count();
-
-  RadiositySolution sol = solve_radiosity(scene, mesh, rays, st);
-  sol.stages.insert(sol.stages.begin(), {{"meshing", t_mesh}, {"ray engine build", t_bvh}});
-  for (const auto &w : ms.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
-  for (const auto &w : sol.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
-  const PatchMesh &patches = sol.patches(mesh);  // the leaves, for a hierarchical solve
-
-  t = Clock::now();
-  FormFactors ff(mesh, rays, st.form_factors);
-  for (const auto &g : scene.grids) res.grids.push_back(grid_illuminance(scene, g, mesh, rays, ff, sol));
-  sol.stages.push_back({"grids", std::chrono::duration<double>(Clock::now() - t).count()});
-
-  t = Clock::now();
-  const std::vector<VtkArray> cells = {
-      rgb_array("radiosity_lm_m2", sol.radiosity),
-      y_array("luminance_cd_m2", sol.radiosity, 1 / M_PI),
-      y_array("illuminance_lx", sol.irradiance_lx),
-      rgb_array("illuminance_rgb_lx", sol.irradiance_lx),
-  };
-  const std::vector<VtkArray> points = {
-      rgb_array("vertex_radiosity_lm_m2", sol.vertex_radiosity),
-      y_array("vertex_luminance_cd_m2", sol.vertex_radiosity, 1 / M_PI),
-  };
-  write_patches_vtp((fs::path(outdir) / "solution.vtp").string(), scene, patches, cells, points);
-  // Daylight factors, under a sky without sunlight: E / the sky's horizontal illuminance.
-  std::vector<DaylightFactorSummary> df;
-  if (daylight_factors_apply(scene))
-    for (const auto &g : res.grids) df.push_back(daylight_factors(g, scene.sky->diffuse_horizontal_lx));
-  for (std::size_t i = 0; i < res.grids.size(); ++i) {
-    const GridResult &g = res.grids[i];
-    write_file_atomic((fs::path(outdir) / "grids" / (g.name + ".csv")).string(), grid_csv(g, df.empty() ? nullptr : &df[i]));
-    write_grid_vtp((fs::path(outdir) / "grids" / (g.name + ".vtp")).string(), g);
-  }
-  if (!df.empty()) write_file_atomic((fs::path(outdir) / "daylight_factors.csv").string(), daylight_factor_csv(res.grids, df));
-  write_baked((fs::path(outdir) / "solution.lwb").string(), bake(scene, mesh, sol));
-  sol.stages.push_back({"output", std::chrono::duration<double>(Clock::now() - t).count()});
-
-  json report;
-  report["scene"] = {{"name", scene.name}, {"file", scene.source.string()}};
-  report["mesh"] = {{"patches", ms.patches},          {"vertices", ms.vertices},
-                    {"surfaces", ms.surfaces},        {"regions", ms.regions},
-                    {"area_m2", ms.patch_area_m2},    {"input_area_m2", ms.input_area_m2},
-                    {"max_edge_m", ms.max_edge_m},    {"target_max_edge_m", scene.meshing.max_edge_m},
-                    {"dropped_degenerate_faces", ms.dropped_degenerate}};
-  report["solver"] = {{"method", method_name(sol.method)},
-                      {"iterations", sol.iterations},
-                      {"iterations_unit", sol.method == SolveMethod::Progressive    ? "shots"
-                                          : sol.method == SolveMethod::Hierarchical ? "conjugate-gradient steps"
-                                                                                    : "sweeps"},
-                      {"residual", sol.residual},
-                      {"tolerance", sol.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance},
-                      {"converged", sol.converged},
-                      {"unshot_fraction", sol.unshot_fraction},
-                      {"rays", sol.rays},
-                      {"rays_per_pair", st.form_factors.rays_per_pair},
-                      {"seed", st.form_factors.seed},
-                      {"matrix_bytes", sol.matrix_bytes},
-                      {"memory_budget_gib", st.memory_budget_gib}};
-  if (sol.method == SolveMethod::Hierarchical) {
-    const HierarchyStats &h = sol.hierarchy_stats;
-    report["hierarchy"] = {{"clusters", h.clusters},
-                           {"elements", h.elements},
-                           {"leaves", h.leaves},
-                           {"leaf_faces", patches.size()},
-                           {"links", h.links},
-                           {"links_element_pairs", h.element_links},
-                           {"links_with_clusters", h.kernel_links},
-                           {"links_partly_hidden", h.partial_links},
-                           {"pairs_found_hidden", h.hidden_pairs},
-                           {"pairs_evaluated", h.pairs_evaluated},
-                           {"link_bytes", h.link_bytes},
-                           {"link_tolerance", h.link_tolerance},
-                           {"epsilon_lm", h.epsilon_lm},
-                           {"min_element_m", h.min_element_m},
-                           {"passes", h.passes}};
-  }
-  // What loading noticed (welded corners, lights on faces) and what the solve did.
-  std::vector<std::string> warnings = scene.warnings;
-  warnings.insert(warnings.end(), ms.warnings.begin(), ms.warnings.end());
-  warnings.insert(warnings.end(), sol.warnings.begin(), sol.warnings.end());
-  if (!warnings.empty()) report["warnings"] = warnings;
-  report["form_factors"] = {{"row_sum_mean", sol.form_factors.row_sum_mean},
-                            {"row_sum_min", sol.form_factors.row_sum_min},
-                            {"row_sum_max", sol.form_factors.row_sum_max},
-                            {"reciprocity_error_mean", sol.form_factors.reciprocity_error_mean},
-                            {"reciprocity_error_max", sol.form_factors.reciprocity_error_max},
-                            {"pairs_evaluated", sol.form_factors.pairs_evaluated}};
-  report["energy_lm"] = {{"emitted", sol.energy.emitted_lm},
-                         {"absorbed", sol.energy.absorbed_lm},
-                         {"escaped", sol.energy.escaped_lm},
-                         {"balance_relative_error", sol.energy.relative_error()}};
-  if (scene.sky) {
-    const Sky &k = *scene.sky;
-    report["sky"] = {{"name", k.name()},
-                     {"diffuse_horizontal_lx", k.diffuse_horizontal_lx},
-                     {"direct_normal_lx", k.direct_normal_lx},
-                     {"ground_reflectance", k.ground_reflectance},
-                     {"north_deg", k.north_deg}};
-    if (k.sun) report["sky"]["sun"] = {{"altitude_deg", k.sun->altitude_deg}, {"azimuth_deg", k.sun->azimuth_deg}};
-  }
-  json grids = json::array();
-  for (std::size_t gi = 0; gi < res.grids.size(); ++gi) {
-    const GridResult &g = res.grids[gi];
-    double d = 0, in = 0;
-    for (const auto &p : g.points) {
-      d += p.direct_lx;
-      in += p.indirect_lx;
-    }
-    const double np = std::max<std::size_t>(1, g.points.size());
-    grids.push_back({{"name", g.name},
-                     {"points", g.points.size()},
-                     {"E_avg_lx", g.e_avg_lx},
-                     {"E_min_lx", g.e_min_lx},
-                     {"E_max_lx", g.e_max_lx},
-                     {"U0", g.uniformity_u0()},
-                     {"E_min_over_E_max", g.min_over_max()},
-                     {"E_direct_avg_lx", d / np},
-                     {"E_indirect_avg_lx", in / np}});
-    if (!df.empty())
-      grids.back()["daylight_factor"] = {{"mean_percent", df[gi].mean_percent},
-                                         {"median_percent", df[gi].median_percent},
-                                         {"min_percent", df[gi].min_percent},
-                                         {"max_percent", df[gi].max_percent},
-                                         {"threshold_percent", df[gi].threshold_percent},
-                                         {"share_at_or_above", df[gi].fraction_above},
-                                         {"area_at_or_above_m2", df[gi].area_above_m2},
-                                         {"area_m2", df[gi].area_m2}};
-  }
-  report["grids"] = grids;
-  // Per light: what it is, where, its flux, and the share of that flux falling directly on
-  // each rectangular grid's surface.
-  json lights = json::array();
-  for (std::size_t l = 0; l < scene.lights.size(); ++l) {
-    const PointLight &pl = scene.lights[l];
-    json e = {{"name", pl.name},
-              {"position_m", {pl.position_m.x(), pl.position_m.y(), pl.position_m.z()}},
-              {"flux_lm", pl.flux_lm()},
-              {"maintenance_factor", pl.maintenance_factor}};
-    if (pl.photometry) {
-      const Photometry &ph = *pl.photometry;
-      e["photometry"] = {{"file", pl.photometry_file},
-                         {"format", ph.format},
-                         {"symmetry", ph.symmetry},
-                         {"absolute", ph.absolute},
-                         {"file_lamp_flux_lm", ph.lamp_flux_lm},
-                         {"file_luminaire_flux_lm", ph.declared_flux_lm},
-                         {"integrated_flux_lm", ph.integrated_flux_lm},
-                         {"intensity_scale", pl.intensity_scale},
-                         {"opening_m", {ph.opening.length_m, ph.opening.width_m, ph.opening.height_m}}};
-      json kw = json::object();
-      for (const auto &[k, v] : ph.keywords)  // a repeated keyword keeps every value, a line each
-        kw[k] = kw.contains(k) ? kw[k].get<std::string>() + "\n" + v : v;
-      e["photometry"]["keywords"] = kw;
-      e["axis"] = {pl.axis.x(), pl.axis.y(), pl.axis.z()};
-      e["c0"] = {pl.c0.x(), pl.c0.y(), pl.c0.z()};
-    }
-    json shares = json::object();
-    for (const auto &g : res.grids)
-      if (g.cell_area_m2 > 0 && l < g.light_flux_lm.size())
-        shares[g.name] = pl.flux_lm() > 0 ? g.light_flux_lm[l] / pl.flux_lm() : 0.0;
-    e["direct_share_on_grids"] = shares;
-    lights.push_back(e);
-  }
-  report["lights"] = lights;
-  write_timings(outdir, sol.stages, std::chrono::duration<double>(Clock::now() - t0).count(),
-                sol.method == SolveMethod::Hierarchical ? &sol.hierarchy_stats : nullptr);
-  // The report goes last: its presence marks a complete result.
-  write_file_atomic((fs::path(outdir) / "report.json").string(), report.dump(2) + "\n");
-  res.report = report.dump();
-  res.solution = std::move(sol);
-  res.patches = ms.patches;
-  return res;
-}
 
 namespace {
 
@@ -314,8 +30,7 @@ struct SolveOptions {
 // The scene's solver settings with the command line's over them; `--method` only if
 // `with_method` (its tolerance then goes to the method's own).
 SolveSettings solve_settings(const SolveOptions &o, const Scene &scene, bool with_method) {
-  SolveSettings st;
-  apply_scene_solver_settings(scene, st);
+  SolveSettings st = solve_settings_of(scene);
   if (with_method && !o.method.empty()) st.method = parse_method(o.method);
   if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
   if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
@@ -384,9 +99,11 @@ int run_solve(const SolveOptions &o, bool daylight) {
   SolveSettings st = solve_settings(o, scene, true);
   st.ambient = o.ambient;
 
-  const SolveJobResult r = run_solve_job(scene, st, o.outdir);
+  const SolvedScene r = solve_to(scene, st, o.outdir);
   const auto &sol = r.solution;
-  std::printf("scene      %s: %zu patches\n", scene.name.c_str(), r.patches);
+  for (const auto &w : r.meshing.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
+  for (const auto &w : sol.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());
+  std::printf("scene      %s: %zu patches\n", scene.name.c_str(), r.meshing.patches);
   std::printf("solver     %s, %d %s, residual %.3g, %llu rays\n", method_name(sol.method), sol.iterations,
               sol.method == SolveMethod::Progressive    ? "shots"
               : sol.method == SolveMethod::Hierarchical ? "steps"

@@ -5,6 +5,8 @@ add_library(lightwell::solver ALIAS lightwell_solver)
 target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/luminaire_light.cpp src/baked_io.cpp
   src/timings.cpp
   src/sky_light.cpp)
+# The solve job: a scene to its solution and its files (what `lightwell solve` writes).
+target_sources(lightwell_solver PRIVATE src/solve_job.cpp src/solve_report.cpp)
 target_include_directories(lightwell_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lightwell_solver
   PUBLIC lightwell::meshing

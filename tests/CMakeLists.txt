@@ -74,3 +74,19 @@ add_subdirectory(fuzz)
 if(LIGHTWELL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The Python package (python/, docs/python.md): pytest, one ctest per file, on the module in
+# the build tree and this build's executable.
+if(LIGHTWELL_HAVE_PYTHON)
+  set(py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "LIGHTWELL_EXECUTABLE=$<TARGET_FILE:lightwell>")
+  foreach(t solve arrays render api)
+    add_test(NAME python.${t} COMMAND ${LIGHTWELL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
+    set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${py_env}")
+  endforeach()
+  # `pip install .` into a new virtual environment, then the package and its executable used
+  # from there: a build of the libraries of its own (build/pip), started first.
+  add_test(NAME python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh
+    ${LIGHTWELL_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-venv)
+  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 3600 COST 3000)
+endif()

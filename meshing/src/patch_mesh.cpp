@@ -1,5 +1,6 @@
 // Planar regions, their refinement into patches, and the OpenMesh patch mesh.
 #include "lightwell/meshing.h"
+#include "lightwell/progress.h"
 
 #include "refine.h"
 #include "lw_parallel.h"
@@ -405,11 +406,23 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
   for (const auto &[key, members] : groups)
     for (auto &r : planar_regions(scene.triangles, members)) regions.push_back(std::move(r));
 
+  // Progress in patches to make, roughly: a region's area over its target edge squared.
+  std::vector<std::size_t> work(regions.size());
+  std::size_t total_work = 0;
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const double edge_m = target_edge_m(scene, scene.triangles[regions[r][0]]);
+    double area_m2 = 0;
+    for (const int t : regions[r]) area_m2 += scene.triangles[t].area_m2();
+    work[r] = 1 + std::size_t(std::min(1e9, 2.3 * area_m2 / (edge_m * edge_m)));
+    total_work += work[r];
+  }
+  Progress progress("meshing", total_work);
   std::vector<RegionPatches> refined(regions.size());
   lw::par::parallel_for(std::size_t(0), regions.size(), [&](std::size_t r) {
     const InputTriangle &first = scene.triangles[regions[r][0]];
     try {
       refined[r] = refine_region_3d(scene.triangles, regions[r], target_edge_m(scene, first));
+      progress.add(work[r]);
     } catch (const std::length_error &e) {
       const Surface &s = scene.surfaces[std::size_t(first.surface)];
       throw InputError(s.file, "surface \"" + s.name + "\"",
@@ -418,6 +431,7 @@ PatchMesh mesh_scene(const Scene &scene, MeshingStats *stats) {
     }
   });
   PatchMesh mesh = PatchMeshBuilder::build(refined);
+  progress.finish();
 
   if (stats) {
     *stats = MeshingStats{};

@@ -1,12 +1,26 @@
 #include "lightwell/progress.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <unistd.h>
 
 namespace lw {
 
 namespace {
 std::atomic<bool> g_enabled{true};
+std::mutex g_observer_mutex;
+std::shared_ptr<const Progress::Observer> g_observer;  // under g_observer_mutex
+
+std::shared_ptr<const Progress::Observer> observer() {
+  std::lock_guard<std::mutex> lock(g_observer_mutex);
+  return g_observer;
+}
+}  // namespace
+
+void Progress::set_observer(Observer o) {
+  std::lock_guard<std::mutex> lock(g_observer_mutex);
+  g_observer = o ? std::make_shared<const Observer>(std::move(o)) : nullptr;
 }
 
 void Progress::set_enabled(bool enabled) { g_enabled = enabled; }
@@ -20,12 +34,17 @@ Progress::~Progress() { finish(); }
 
 void Progress::add(std::size_t units) {
   done_ += units;
-  if (!enabled()) return;
+  const bool show = enabled();
+  const auto obs = observer();
+  if (!show && !obs) return;
   const auto now = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock() || now - last_draw_ < std::chrono::milliseconds(200)) return;
   last_draw_ = now;
-  draw(false);
+  if (show) draw(false);
+  if (obs)
+    (*obs)(stage_, std::min(1.0, double(done_) / double(total_)), std::chrono::duration<double>(now - start_).count(),
+           false);
 }
 
 void Progress::finish() {
@@ -33,6 +52,8 @@ void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   if (enabled()) draw(true);
+  if (const auto obs = observer())
+    (*obs)(stage_, 1.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(), true);
 }
 
 void Progress::draw(bool final) {

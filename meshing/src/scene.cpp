@@ -317,6 +317,48 @@ void validate_materials(Scene &scene, const LoadContext &ctx) {
   }
 }
 
+// A geometry entry's in-memory mesh: each face checked, transformed and added like a file's.
+void add_mesh_arrays(const MeshArrays &m, const JsonNode &g, const Eigen::Affine3d &transform, Scene &scene,
+                     LoadContext &ctx) {
+  const std::string &file = ctx.scene_file;
+  const std::string where = g.path() + "/mesh";
+  if (m.faces.empty()) throw InputError(file, where, "the mesh has no faces");
+  if (!m.face_material.empty() && m.face_material.size() != m.faces.size())
+    throw InputError(file, where, std::to_string(m.face_material.size()) + " face materials for " +
+                                      std::to_string(m.faces.size()) + " faces");
+  for (std::size_t i = 0; i < m.vertices_m.size(); ++i)
+    if (!m.vertices_m[i].allFinite()) throw InputError(file, where, "vertex " + std::to_string(i) + " is not finite");
+  std::vector<int> materials;  // the scene's index of each of material_names
+  if (m.face_material.empty()) {
+    if (!g.has("material")) g.fail("a mesh without face materials needs a \"material\"");
+    materials.push_back(scene_material(scene, ctx, g.at("material").string(), file, g.at("material").path()));
+  } else {
+    if (g.has("material")) g.fail("give the mesh's face materials or a \"material\", not both");
+    for (const std::string &name : m.material_names) materials.push_back(scene_material(scene, ctx, name, file, where));
+  }
+  const std::string surface_name = g.has("surface") ? g.at("surface").string() : "mesh " + g.at("mesh").raw().dump();
+  const int surface = resolve_surface(scene, surface_name, file);
+  const auto nv = std::int64_t(m.vertices_m.size());
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    std::vector<Vec3> poly;
+    for (const std::int64_t v : m.faces[f]) {
+      if (v < 0 || v >= nv)
+        throw InputError(file, where, "face " + std::to_string(f) + " names vertex " + std::to_string(v) + " of " +
+                                          std::to_string(nv));
+      poly.push_back(transform * m.vertices_m[std::size_t(v)]);
+    }
+    int material = materials[0];
+    if (!m.face_material.empty()) {
+      const std::int64_t k = m.face_material[f];
+      if (k < 0 || k >= std::int64_t(materials.size()))
+        throw InputError(file, where, "face " + std::to_string(f) + " has material " + std::to_string(k) + " of " +
+                                          std::to_string(materials.size()));
+      material = materials[std::size_t(k)];
+    }
+    add_polygon(scene, std::move(poly), surface, material);
+  }
+}
+
 }  // namespace
 
 // Parses a JSON document; a syntax error names its line and column.
@@ -368,7 +410,13 @@ Scene load_scene(const fs::path &path) {
     return scene;
   }
 
-  const std::string text = read_text(path);
+  return parse_scene(read_text(path), path);
+}
+
+Scene parse_scene(const std::string &text, const fs::path &path, const std::vector<MeshArrays> &meshes) {
+  Scene scene;
+  scene.source = path;
+  const std::string file = path.string();
   const nlohmann::json doc = parse_json(text, file);
   const JsonNode root(doc, file, "");
   if (!root.is_object()) root.fail("a scene file must hold a JSON object");
@@ -398,8 +446,17 @@ Scene load_scene(const fs::path &path) {
   if (!geo.is_array() || geo.size() == 0) geo.fail("expected a non-empty array of geometry files");
   for (std::size_t gi = 0; gi < geo.size(); ++gi) {
     const JsonNode g = geo.at(gi);
-    g.expect_keys({"file", "scale", "rotate_deg", "translate_m", "material", "surface", "apertures",
+    g.expect_keys({"file", "mesh", "scale", "rotate_deg", "translate_m", "material", "surface", "apertures",
                    "emission_scale_lm_m2", "comment"});
+    if (g.has("mesh")) {
+      if (g.has("file")) g.fail("give \"file\" or \"mesh\", not both");
+      const int index = int(g.at("mesh").integer(0, 1 << 30));
+      if (std::size_t(index) >= meshes.size())
+        g.at("mesh").fail("names mesh " + std::to_string(index) + ", but " + std::to_string(meshes.size()) +
+                          (meshes.size() == 1 ? " mesh was" : " meshes were") + " given with the document");
+      add_mesh_arrays(meshes[std::size_t(index)], g, read_transform(g), scene, ctx);
+      continue;
+    }
     GeometryRequest req;
     const fs::path rel = g.at("file").string();
     req.path = rel.is_absolute() ? rel : path.parent_path() / rel;

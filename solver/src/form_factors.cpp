@@ -358,17 +358,14 @@ FormFactorDiagnostics diagnose(const PatchMesh &mesh, const std::vector<float> &
   if (F.size() != n * n) throw std::invalid_argument("diagnose: matrix size does not match the mesh");
   FormFactorDiagnostics d;
   if (n == 0) return d;
-  std::vector<double> row_sum(n, 0.0);
-  struct Rec {
-    double sum = 0, max = 0;
-    std::uint64_t count = 0;
-  };
-  tbb::combinable<Rec> rec;
+  // Per row, then summed in row order: the same bits whatever the threads' schedule.
+  std::vector<double> row_sum(n, 0.0), row_error_sum(n, 0.0), row_error_max(n, 0.0);
+  std::vector<std::uint64_t> row_pairs(n, 0);
   const double significant = 1.0 / double(n);
   lw::par::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const tbb::blocked_range<std::size_t> &r) {
-    Rec &local = rec.local();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      double s = 0;
+      double s = 0, error_sum = 0, error_max = 0;
+      std::uint64_t pairs = 0;
       const float *row = F.data() + i * n;
       const double ai = mesh[i].area_m2;
       for (std::size_t j = 0; j < n; ++j) {
@@ -376,20 +373,23 @@ FormFactorDiagnostics diagnose(const PatchMesh &mesh, const std::vector<float> &
         if (row[j] >= significant && j != i) {
           const double aij = ai * row[j], aji = mesh[j].area_m2 * F[j * n + i];
           const double e = std::abs(aij - aji) / aij;
-          local.sum += e;
-          local.max = std::max(local.max, e);
-          ++local.count;
+          error_sum += e;
+          error_max = std::max(error_max, e);
+          ++pairs;
         }
       }
-      row_sum[i] = s;
+      row_sum[i] = s, row_error_sum[i] = error_sum, row_error_max[i] = error_max, row_pairs[i] = pairs;
     }
   });
-  Rec total;
-  rec.combine_each([&](const Rec &x) {
-    total.sum += x.sum;
-    total.max = std::max(total.max, x.max);
-    total.count += x.count;
-  });
+  struct {
+    double sum = 0, max = 0;
+    std::uint64_t count = 0;
+  } total;
+  for (std::size_t i = 0; i < n; ++i) {
+    total.sum += row_error_sum[i];
+    total.max = std::max(total.max, row_error_max[i]);
+    total.count += row_pairs[i];
+  }
   d.row_sum_min = *std::min_element(row_sum.begin(), row_sum.end());
   d.row_sum_max = *std::max_element(row_sum.begin(), row_sum.end());
   double s = 0;

@@ -137,6 +137,10 @@ TEST(Determinism, SolveRenderAndBatchGiveTheSameBytesOnOneAndTwoThreads) {
                    (dir / "gather.exr").string() + " --false-color lux -o " + (dir / "lux.png").string(),
                dir, {}, tmp.path() / "log");
     }
+    // A dense solve too: its form-factor diagnostics sum over rows that threads share out.
+    const fs::path dense = out / "cornell-dense";
+    run_into(t + "solve " + kCornell.string() + " --method jacobi --max-edge 0.15 -o " + dense.string(), dense, {},
+             tmp.path() / "log");
     run_into(t + "batch " + manifest.string() + " -o " + (out / "batch").string() + " --threads-per-job " +
                  std::to_string(threads),
              out, tmp.path() / ("threads" + std::to_string(threads)), tmp.path() / "log");

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -201,5 +202,23 @@ std::string text_position(const std::string &text, std::size_t byte);
 // a Honeybee .hbjson (z-up), or a file Assimp reads (.gltf, .glb, .fbx, .dae, .3ds, .stl,
 // .dxf; y-up). Throws InputError.
 Scene load_scene(const std::filesystem::path &path);
+
+// A mesh handed over in memory (the Python package's numpy arrays). A scene document's
+// geometry entry {"mesh": I, ...} names the I-th of those given with the document; the
+// entry's transform, "material" and "surface" apply as to a file's faces.
+struct MeshArrays {
+  std::vector<Vec3> vertices_m;
+  std::vector<std::array<std::int64_t, 3>> faces;  // into vertices_m; counter-clockwise seen from the front
+  // Per face, an index into material_names, each a material the document defines; empty:
+  // every face has the entry's "material".
+  std::vector<std::int64_t> face_material;
+  std::vector<std::string> material_names;
+};
+
+// A scene document's text, as a scene file (.json) holds it. `path` names the document in
+// messages, and relative paths in it start from its folder; it need not exist. Throws
+// InputError.
+Scene parse_scene(const std::string &json_text, const std::filesystem::path &path,
+                  const std::vector<MeshArrays> &meshes = {});
 
 }  // namespace lw
