@@ -23,7 +23,7 @@ set(package_dir ${CMAKE_BINARY_DIR}/python/lightwell)
 pybind11_add_module(lightwell_python MODULE NO_EXTRAS src/module.cpp src/render_bindings.cpp)
 set_target_properties(lightwell_python PROPERTIES OUTPUT_NAME _lightwell LIBRARY_OUTPUT_DIRECTORY ${package_dir}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_libraries(lightwell_python PRIVATE lightwell::viewer lightwell_warnings)
+target_link_libraries(lightwell_python PRIVATE lightwell::viewer TBB::tbb lightwell_warnings)
 # The libraries' symbols stay inside the module, so that another extension that links its own
 # Embree or OpenMesh cannot clash with them.
 target_link_options(lightwell_python PRIVATE -Wl,--exclude-libs,ALL)

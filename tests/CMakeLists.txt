@@ -76,17 +76,21 @@ if(LIGHTWELL_BUILD_BENCH)
 endif()
 
 # The Python package (python/, docs/python.md): pytest, one ctest per file, on the module in
-# the build tree and this build's executable.
+# the build tree and this build's executable. They keep their outputs for the scan, and so
+# require its fixture, which also puts them among the tests ctest starts first by COST (it
+# runs the tests that a fixture's cleanup waits for before the others).
 if(LIGHTWELL_HAVE_PYTHON)
-  set(py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "LIGHTWELL_EXECUTABLE=$<TARGET_FILE:lightwell>")
+  set(py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "LIGHTWELL_EXECUTABLE=$<TARGET_FILE:lightwell>"
+    "LIGHTWELL_SCAN_OUTPUTS=${LIGHTWELL_SCAN_DIR}")
   foreach(t solve arrays render api)
     add_test(NAME python.${t} COMMAND ${LIGHTWELL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
       ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
-    set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${py_env}")
+    set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${py_env}" COST 30 FIXTURES_REQUIRED lightwell_outputs)
   endforeach()
   # `pip install .` into a new virtual environment, then the package and its executable used
-  # from there: a build of the libraries of its own (build/pip), started first.
+  # from there: a build of the libraries of its own (build/pip, about 10 minutes on two cores
+  # in a fresh clone), started among the first.
   add_test(NAME python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh
     ${LIGHTWELL_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-venv)
-  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 3600 COST 3000)
+  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 3600 COST 3000 FIXTURES_REQUIRED lightwell_outputs)
 endif()

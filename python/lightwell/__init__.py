@@ -19,6 +19,7 @@ the place in it and what is wrong. Meshing, solving and rendering release the GI
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import shutil
@@ -35,9 +36,13 @@ from ._errors import InputError
 from ._lightwell import Grid, Patches, RenderSettings, Scene, Solution
 
 __version__: str = _lightwell.__version__
+set_threads = _lightwell.set_threads
+threads = _lightwell.threads
+atexit.register(set_threads, None)  # the limit goes before TBB does
 __all__ = [
     "InputError", "Scene", "Patches", "Solution", "Grid", "Image",
     "load", "from_dict", "from_arrays", "mesh", "solve", "render", "read_image", "batch", "executable",
+    "set_threads", "threads",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]

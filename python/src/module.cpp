@@ -12,6 +12,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -371,6 +373,23 @@ void bind_solution(py::module_ &m) {
       py::arg("max_edge_m") = py::none(), py::arg("ambient") = false, py::arg("progress") = py::none());
 }
 
+// ---- threads -------------------------------------------------------------------------------
+
+// The command line's --threads: at most this many worker threads for every later call.
+std::unique_ptr<tbb::global_control> g_thread_limit;
+
+void bind_threads(py::module_ &m) {
+  m.def("set_threads", [](std::optional<int> n) {
+        if (n && *n < 0) throw py::value_error("threads must be at least 1 (None or 0: every core)");
+        g_thread_limit.reset();
+        if (n && *n > 0)
+          g_thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(*n));
+      },
+      py::arg("threads"), "At most `threads` worker threads for later calls (None or 0: every core). Results do not depend on it.");
+  m.def("threads", [] { return tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism); },
+        "The worker threads later calls may use.");
+}
+
 }  // namespace
 
 }  // namespace lw::py_bindings
@@ -398,4 +417,5 @@ PYBIND11_MODULE(_lightwell, m) {
   bind_patches(m);
   bind_solution(m);
   bind_render(m);
+  bind_threads(m);
 }

@@ -1,5 +1,6 @@
 """The package's Python side: the GIL, progress callbacks, batches and the version."""
 
+import os
 import threading
 import time
 
@@ -38,6 +39,23 @@ def test_solve_releases_the_gil(data):
     # quarter of that on a busy machine).
     assert len(during) > 0.25 * (t1 - t0) / 0.005, (len(during), t1 - t0)
     assert sol.grids["work_plane"].Eavg_lx > 0
+
+
+def test_thread_limit(data):
+    """set_threads is the command line's --threads: the same numbers on one thread."""
+    scene = lightwell.load(data / "cornell-box" / "scene.json")
+    every = lightwell.solve(scene, "gauss-seidel", max_edge_m=0.2)
+    try:
+        lightwell.set_threads(1)
+        assert lightwell.threads() == 1
+        one = lightwell.solve(scene, "gauss-seidel", max_edge_m=0.2)
+    finally:
+        lightwell.set_threads(None)
+    assert lightwell.threads() == len(os.sched_getaffinity(0))  # TBB's default: the cores this process may use
+    np.testing.assert_array_equal(one.radiosity, every.radiosity)
+    assert one.report_json() == every.report_json()
+    with pytest.raises(ValueError):
+        lightwell.set_threads(-2)
 
 
 def test_progress_callback(data):
