@@ -406,12 +406,13 @@ def batch(scenes: Sequence[Union[PathLike, Mapping[str, Any]]], output: Optional
 
 
 def _raise_batch_error(stderr: str, code: int) -> None:
-    # The command line's error: "lightwell: FILE: WHERE: REASON".
-    line = next((ln for ln in stderr.splitlines() if ln.startswith("lightwell: ") and "warning" not in ln), "")
-    message = line[len("lightwell: "):] if line else f"lightwell batch exited {code}: {stderr.strip()}"
-    if code == 2:
+    # The command line's error line: "lightwell: error: FILE: WHERE: REASON" (WHERE may be absent).
+    prefix = "lightwell: error: "
+    line = next((ln for ln in stderr.splitlines() if ln.startswith(prefix)), "")
+    message = line[len(prefix):] if line else f"lightwell batch exited {code}: {stderr.strip()}"
+    if code == 2 and line:
         parts = message.split(": ", 2)
-        file, where, reason = (parts + ["", ""])[:3] if len(parts) == 3 else (parts[0], "", message)
+        file, where, reason = (parts[0], "", parts[1]) if len(parts) == 2 else (parts + ["", ""])[:3]
         raise InputError(message, file, where, reason)
     raise RuntimeError(message)
 

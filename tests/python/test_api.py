@@ -149,8 +149,15 @@ def test_batch_failure_is_a_row(tmp_path):
 
 
 def test_batch_bad_arguments(tmp_path):
-    with pytest.raises(lightwell.InputError):
-        lightwell.batch([tmp_path / "nothing-here.json"])
+    missing = tmp_path / "nothing-here.json"
+    with pytest.raises(lightwell.InputError) as e:
+        lightwell.batch([missing])
+    assert e.value.file == str(missing) and e.value.reason == "no such file or folder"
+    manifest = tmp_path / "manifest.json"
+    manifest.write_text('{"scenes": [{"scene": "a.json", "colour": 1}]}')
+    with pytest.raises(lightwell.InputError) as e:
+        lightwell.batch([manifest])
+    assert e.value.file == str(manifest) and e.value.where.startswith("/scenes/0"), (e.value.file, e.value.where)
 
 
 def test_batch_dataframe(data, tmp_path):
