@@ -5,14 +5,11 @@
 #include "lightwell/render.h"
 #include "lightwell/solve_job.h"
 
-#include <nlohmann/json.hpp>
-
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <random>
 
@@ -38,23 +35,6 @@ std::string lower_ext(const std::string &path) {
   return e;
 }
 
-// The form-factor settings the solve used, from OUTDIR/report.json where it has them, so
-// that final gather subtracts the solve's own direct light.
-FormFactorSettings solve_settings_from_report(const fs::path &dir) {
-  FormFactorSettings ff;
-  std::ifstream in(dir / "report.json");
-  if (!in) return ff;
-  try {
-    const nlohmann::json r = nlohmann::json::parse(in);
-    const auto &s = r.at("solver");
-    if (s.contains("rays_per_pair")) ff.rays_per_pair = s.at("rays_per_pair").get<int>();
-    if (s.contains("seed")) ff.seed = s.at("seed").get<std::uint64_t>();
-  } catch (const std::exception &) {
-    // An unreadable report leaves the defaults, which are the solver's defaults too.
-  }
-  return ff;
-}
-
 fs::path make_temp_dir() {
   std::random_device rd;
   for (int attempt = 0; attempt < 100; ++attempt) {
@@ -70,16 +50,11 @@ int run_render(const RenderOptions &o) {
   BakedSolution baked;
   FormFactorSettings solve_ff;
   std::string source;
-  if (fs::is_directory(o.input)) {
-    source = (fs::path(o.input) / "solution.lwb").string();
-    if (!fs::exists(source))
-      throw InputError(o.input, "", "no solution.lwb in this folder: run `lightwell solve SCENE -o " + o.input + "` first");
-    baked = read_baked(source);
-    solve_ff = solve_settings_from_report(o.input);
-  } else if (lower_ext(o.input) == ".lwb") {
-    source = o.input;
-    baked = read_baked(source);
-    solve_ff = solve_settings_from_report(fs::path(o.input).parent_path());
+  if (fs::is_directory(o.input) || lower_ext(o.input) == ".lwb") {
+    SolvedFiles solved = read_solved(o.input);
+    source = solved.lwb;
+    baked = std::move(solved.baked);
+    solve_ff = solved.form_factors;
   } else {
     Scene scene = load_scene(o.input);
     for (const auto &w : scene.warnings) std::fprintf(stderr, "lightwell: warning: %s\n", w.c_str());

@@ -30,14 +30,15 @@ struct SolveOptions {
 // The scene's solver settings with the command line's over them; `--method` only if
 // `with_method` (its tolerance then goes to the method's own).
 SolveSettings solve_settings(const SolveOptions &o, const Scene &scene, bool with_method) {
-  SolveSettings st = solve_settings_of(scene);
-  if (with_method && !o.method.empty()) st.method = parse_method(o.method);
-  if (o.tolerance > 0) (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = o.tolerance;
-  if (o.memory_budget_gib > 0) st.memory_budget_gib = o.memory_budget_gib;
-  if (o.link_tolerance > 0) st.hierarchical.link_tolerance = o.link_tolerance;
-  if (o.rays > 0) st.form_factors.rays_per_pair = o.rays;
-  if (o.seed >= 0) st.form_factors.seed = std::uint64_t(o.seed);
-  return st;
+  SolveOverrides v;
+  if (with_method && !o.method.empty()) v.method = o.method;
+  if (o.tolerance > 0) v.tolerance = o.tolerance;
+  if (o.memory_budget_gib > 0) v.memory_budget_gib = o.memory_budget_gib;
+  if (o.link_tolerance > 0) v.link_tolerance = o.link_tolerance;
+  if (o.rays > 0) v.rays_per_pair = o.rays;
+  if (o.seed >= 0) v.seed = std::uint64_t(o.seed);
+  v.ambient = o.ambient;
+  return solve_settings_of(scene, v);
 }
 
 // lightwell daylight --epw: the year of the weather file at every grid.
@@ -96,8 +97,7 @@ int run_solve(const SolveOptions &o, bool daylight) {
     if (scene.grids.empty()) std::fprintf(stderr, "lightwell: warning: the scene has no grids: no daylight factors\n");
   }
   if (o.max_edge_m > 0) scene.meshing.max_edge_m = o.max_edge_m;
-  SolveSettings st = solve_settings(o, scene, true);
-  st.ambient = o.ambient;
+  const SolveSettings st = solve_settings(o, scene, true);
 
   const SolvedScene r = solve_to(scene, st, o.outdir);
   const auto &sol = r.solution;

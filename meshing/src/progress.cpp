@@ -11,6 +11,8 @@ namespace {
 std::atomic<bool> g_enabled{true};
 std::mutex g_observer_mutex;
 std::shared_ptr<const Progress::Observer> g_observer;  // under g_observer_mutex
+// Whether there is one: add() runs in hot parallel loops, and reads this without the lock.
+std::atomic<bool> g_observed{false};
 
 std::shared_ptr<const Progress::Observer> observer() {
   std::lock_guard<std::mutex> lock(g_observer_mutex);
@@ -21,6 +23,7 @@ std::shared_ptr<const Progress::Observer> observer() {
 void Progress::set_observer(Observer o) {
   std::lock_guard<std::mutex> lock(g_observer_mutex);
   g_observer = o ? std::make_shared<const Observer>(std::move(o)) : nullptr;
+  g_observed = bool(g_observer);
 }
 
 void Progress::set_enabled(bool enabled) { g_enabled = enabled; }
@@ -35,12 +38,12 @@ Progress::~Progress() { finish(); }
 void Progress::add(std::size_t units) {
   done_ += units;
   const bool show = enabled();
-  const auto obs = observer();
-  if (!show && !obs) return;
+  if (!show && !g_observed) return;
   const auto now = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock() || now - last_draw_ < std::chrono::milliseconds(200)) return;
   last_draw_ = now;
+  const auto obs = observer();
   if (show) draw(false);
   if (obs)
     (*obs)(stage_, std::min(1.0, double(done_) / double(total_)), std::chrono::duration<double>(now - start_).count(),
@@ -52,7 +55,7 @@ void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   if (enabled()) draw(true);
-  if (const auto obs = observer())
+  if (const auto obs = g_observed ? observer() : nullptr)
     (*obs)(stage_, 1.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(), true);
 }
 

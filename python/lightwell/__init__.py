@@ -300,27 +300,8 @@ def render(source: Union[Solution, PathLike], view: Optional[str] = None, *, spp
     if isinstance(source, Solution):
         pixels, lux, info = _lightwell.render_solution(source, view, rs)
     else:
-        path = Path(os.fspath(source))
-        lwb = path / "solution.lwb" if path.is_dir() else path
-        if path.is_dir() and not lwb.exists():
-            raise InputError(f"{path}: no solution.lwb in this folder: solve it first", str(path), "",
-                             "no solution.lwb in this folder: solve it first")
-        rays_per_pair, sample_seed = _solve_sampling(lwb.parent / "report.json")
-        pixels, lux, info = _lightwell.render_baked(str(lwb), rays_per_pair, sample_seed, view, rs)
+        pixels, lux, info = _lightwell.render_solved(os.fspath(source), view, rs)
     return Image(pixels, info, None if lux is None else lux[..., 0])
-
-
-def _solve_sampling(report: Path) -> tuple[int, int]:
-    """The solve's rays per pair and seed, from its report.json (as `lightwell render` reads
-    them): final gather samples its direct light as the solve did."""
-    rays, seed = 16, 1
-    try:
-        solver = json.loads(report.read_text())["solver"]
-        rays = int(solver.get("rays_per_pair", rays))
-        seed = int(solver.get("seed", seed))
-    except (OSError, ValueError, KeyError, TypeError):
-        pass
-    return rays, seed
 
 
 # ---- batches -------------------------------------------------------------------------------

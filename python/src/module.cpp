@@ -144,6 +144,16 @@ void bind_scene(py::module_ &m) {
 
 // ---- patches -------------------------------------------------------------------------------
 
+// The scene with its maximum patch edge replaced (m), as the command line's --max-edge does.
+Scene with_max_edge(const Scene &scene, std::optional<double> max_edge_m) {
+  Scene s = scene;
+  if (max_edge_m) {
+    if (!(*max_edge_m > 0) || !std::isfinite(*max_edge_m)) throw py::value_error("max_edge_m must be a positive length (m)");
+    s.meshing.max_edge_m = *max_edge_m;
+  }
+  return s;
+}
+
 void bind_patches(py::module_ &m) {
   static_assert(std::is_standard_layout_v<Patch>, "Patch fields are viewed by offset");
   using P = Patches;
@@ -186,11 +196,7 @@ void bind_patches(py::module_ &m) {
       });
 
   m.def("mesh", [](const Scene &scene, std::optional<double> max_edge_m, py::object progress) {
-        Scene s = scene;
-        if (max_edge_m) {
-          if (!(*max_edge_m > 0) || !std::isfinite(*max_edge_m)) throw py::value_error("max_edge_m must be a positive length (m)");
-          s.meshing.max_edge_m = *max_edge_m;
-        }
+        const Scene s = with_max_edge(scene, max_edge_m);
         ProgressScope scope(progress);
         auto p = std::make_shared<Patches>();
         {
@@ -327,38 +333,13 @@ void bind_solution(py::module_ &m) {
                     std::optional<int> rays, std::optional<std::uint64_t> seed, std::optional<double> memory_budget_gib,
                     std::optional<double> link_tolerance, std::optional<double> max_edge_m, bool ambient,
                     py::object progress) {
-        // As `lightwell solve` turns its options into settings (app/cmd_solve.cpp).
-        Scene s = scene;
-        if (max_edge_m) {
-          if (!(*max_edge_m > 0) || !std::isfinite(*max_edge_m)) throw py::value_error("max_edge_m must be a positive length (m)");
-          s.meshing.max_edge_m = *max_edge_m;
-        }
-        SolveSettings st = solve_settings_of(s);
-        if (method) {
-          try {
-            st.method = parse_method(*method);
-          } catch (const std::invalid_argument &e) {
-            throw py::value_error(e.what());
-          }
-        }
-        if (tolerance) {
-          if (!(*tolerance >= 1e-12 && *tolerance <= 0.5)) throw py::value_error("tolerance must lie in [1e-12, 0.5]");
-          (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = *tolerance;
-        }
-        if (rays) {
-          if (*rays < 1 || *rays > 1024) throw py::value_error("rays must lie in [1, 1024] per patch pair");
-          st.form_factors.rays_per_pair = *rays;
-        }
-        if (seed) st.form_factors.seed = *seed;
-        if (memory_budget_gib) {
-          if (!(*memory_budget_gib > 0)) throw py::value_error("memory_budget_gib must be positive (GiB)");
-          st.memory_budget_gib = *memory_budget_gib;
-        }
-        if (link_tolerance) {
-          if (!(*link_tolerance >= 1e-6 && *link_tolerance <= 10)) throw py::value_error("link_tolerance must lie in [1e-6, 10]");
-          st.hierarchical.link_tolerance = *link_tolerance;
-        }
-        st.ambient = ambient;
+        // As `lightwell solve` turns its options into settings: solve_settings_of's ranges
+        // and errors (std::invalid_argument, a ValueError here).
+        const Scene s = with_max_edge(scene, max_edge_m);
+        SolveOverrides v;
+        v.method = std::move(method), v.tolerance = tolerance, v.rays_per_pair = rays, v.seed = seed;
+        v.memory_budget_gib = memory_budget_gib, v.link_tolerance = link_tolerance, v.ambient = ambient;
+        const SolveSettings st = solve_settings_of(s, v);
         ProgressScope scope(progress);
         SolvedPtr out;
         {

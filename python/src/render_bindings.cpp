@@ -88,20 +88,16 @@ void bind_render(py::module_ &m) {
         return render(baked, s.settings.form_factors, view, rs);
       },
       py::arg("solution"), py::arg("view"), py::arg("settings"));
-  m.def("render_baked", [](const std::filesystem::path &lwb, int rays_per_pair, std::uint64_t seed,
-                           const std::optional<std::string> &view, const RenderSettings &rs) {
-        BakedSolution baked;
+  m.def("render_solved", [](const std::string &path, const std::optional<std::string> &view, const RenderSettings &rs) {
+        SolvedFiles solved;
         {
           py::gil_scoped_release nogil;
-          baked = read_baked(lwb.string());
+          solved = read_solved(path);
         }
-        FormFactorSettings ff;
-        ff.rays_per_pair = rays_per_pair;
-        ff.seed = seed;
-        return render(baked, ff, view, rs);
+        return render(solved.baked, solved.form_factors, view, rs);
       },
-      py::arg("path"), py::arg("rays_per_pair"), py::arg("seed"), py::arg("view"), py::arg("settings"));
-
+      py::arg("path"), py::arg("view"), py::arg("settings"),
+      "A solved folder or .lwb file, as `lightwell render` reads them (read_solved).");
   m.def("write_image", [](const std::filesystem::path &path, const py::array &pixels, const ImageAttributes &attrs,
                           std::optional<double> ev100) {
         Image img = image_of(pixels);

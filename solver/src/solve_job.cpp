@@ -5,12 +5,13 @@
 #include <chrono>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 namespace lw {
 
 namespace fs = std::filesystem;
 
-SolveSettings solve_settings_of(const Scene &scene) {
+SolveSettings solve_settings_of(const Scene &scene, const SolveOverrides &o) {
   SolveSettings st;
   st.method = parse_method(scene.solver.method);
   st.tolerance = scene.solver.tolerance;
@@ -21,6 +22,29 @@ SolveSettings solve_settings_of(const Scene &scene) {
   st.form_factors.seed = scene.solver.seed;
   st.hierarchical.link_tolerance = scene.solver.link_tolerance;
   st.hierarchical.min_element_m = scene.solver.min_element_m;
+  // The command line's ranges (app/cmd_solve.cpp checks them as it parses, for its --help).
+  const auto in = [](const std::optional<double> &v, double lo, double hi, const char *what) {
+    if (v && !(*v >= lo && *v <= hi)) {
+      std::ostringstream msg;
+      msg << what << " must lie in [" << lo << ", " << hi << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    return bool(v);
+  };
+  if (o.method) st.method = parse_method(*o.method);
+  if (in(o.tolerance, 1e-12, 0.5, "tolerance"))
+    (st.method == SolveMethod::Progressive ? st.progressive_tolerance : st.tolerance) = *o.tolerance;
+  if (o.rays_per_pair) {
+    if (*o.rays_per_pair < 1 || *o.rays_per_pair > 1024) throw std::invalid_argument("rays must lie in [1, 1024] per patch pair");
+    st.form_factors.rays_per_pair = *o.rays_per_pair;
+  }
+  if (o.seed) st.form_factors.seed = *o.seed;
+  if (o.memory_budget_gib) {
+    if (!(*o.memory_budget_gib > 0)) throw std::invalid_argument("memory_budget_gib must be positive (GiB)");
+    st.memory_budget_gib = *o.memory_budget_gib;
+  }
+  if (in(o.link_tolerance, 1e-6, 10, "link_tolerance")) st.hierarchical.link_tolerance = *o.link_tolerance;
+  st.ambient = o.ambient;
   return st;
 }
 

@@ -1,7 +1,11 @@
-// report.json: what a solve did and found (docs/outputs.md), for write_solution.
+// report.json: what a solve did and found (docs/cli.md), for write_solution; and the sampling
+// settings read back from it, for rendering a solved folder.
 #include "lightwell/solve_job.h"
 
 #include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
 
 namespace lw {
 
@@ -145,6 +149,29 @@ std::string solution_report_json(const SolvedScene &s) {
   }
   report["lights"] = lights;
   return report.dump(2) + "\n";
+}
+
+SolvedFiles read_solved(const std::string &folder_or_lwb) {
+  namespace fs = std::filesystem;
+  SolvedFiles out;
+  std::error_code ec;
+  const bool folder = fs::is_directory(folder_or_lwb, ec);
+  out.lwb = folder ? (fs::path(folder_or_lwb) / "solution.lwb").string() : folder_or_lwb;
+  if (folder && !fs::exists(out.lwb, ec))
+    throw InputError(folder_or_lwb, "", "no solution.lwb in this folder: run `lightwell solve SCENE -o " + folder_or_lwb +
+                                            "` first");
+  out.baked = read_baked(out.lwb);
+  std::ifstream in(fs::path(out.lwb).parent_path() / "report.json");
+  if (!in) return out;
+  try {
+    const json r = json::parse(in);
+    const auto &s = r.at("solver");
+    if (s.contains("rays_per_pair")) out.form_factors.rays_per_pair = s.at("rays_per_pair").get<int>();
+    if (s.contains("seed")) out.form_factors.seed = s.at("seed").get<std::uint64_t>();
+  } catch (const std::exception &) {
+    // An unreadable report leaves the defaults, which are the solver's defaults too.
+  }
+  return out;
 }
 
 }  // namespace lw

@@ -6,14 +6,30 @@
 #include "lightwell/daylight.h"
 #include "lightwell/radiosity.h"
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace lw {
 
-// The scene file's "solver" settings (method, tolerances, rays, seed, budget, hierarchy).
-SolveSettings solve_settings_of(const Scene &scene);
+// Options over a scene file's "solver" settings, as `lightwell solve` takes them (and the
+// Python package's solve()); an unset one keeps the scene's.
+struct SolveOverrides {
+  std::optional<std::string> method;  // auto, hierarchical, gauss-seidel, jacobi, progressive, direct
+  std::optional<double> tolerance;    // to the method's own: progressive's unshot fraction, else the residual
+  std::optional<int> rays_per_pair;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> memory_budget_gib;  // GiB
+  std::optional<double> link_tolerance;     // hierarchical τ
+  bool ambient = false;                     // progressive: the ambient term
+};
+
+// The scene file's "solver" settings (method, tolerances, rays, seed, budget, hierarchy) with
+// `overrides` over them. Throws std::invalid_argument for an unknown method or a value out of
+// the command line's ranges.
+SolveSettings solve_settings_of(const Scene &scene, const SolveOverrides &overrides = {});
 
 // Whether a solve reports daylight factors: a sky without sunlight, and no electric light (no
 // point sources, no emissive materials).
@@ -51,6 +67,18 @@ std::string solution_report_json(const SolvedScene &s);
 // A grid's points as grids/NAME.csv writes them: x,y,z,nx,ny,nz,E_lx,E_direct_lx,E_indirect_lx
 // (and DF_percent with daylight factors).
 std::string grid_csv(const GridResult &g, const DaylightFactorSummary *df = nullptr);
+
+// A solution to render, as `lightwell render` reads one: a solved folder (its solution.lwb) or
+// a .lwb file, with the form-factor settings the solve sampled with, from report.json beside
+// it (else the defaults, which are the solver's too), so that final gather subtracts the
+// solve's own direct light.
+struct SolvedFiles {
+  std::string lwb;  // the baked file read
+  BakedSolution baked;
+  FormFactorSettings form_factors;
+};
+// Throws InputError: a folder without solution.lwb, a bad baked file.
+SolvedFiles read_solved(const std::string &folder_or_lwb);
 
 // `lightwell solve`: begin_outputs(outdir), solve_scene, write_solution. A run killed halfway
 // leaves no report.json in OUTDIR.
