@@ -1,5 +1,5 @@
 add_executable(lightwell main.cpp cmd_mesh.cpp cmd_solve.cpp cmd_batch.cpp batch_process.cpp batch_ranks.cpp batch_mpi.cpp
-                         batch.cpp sha256.cpp cmd_view.cpp cmd_render.cpp)
+                         batch.cpp sha256.cpp cmd_view.cpp cmd_render.cpp cmd_plot.cpp)
 target_link_libraries(lightwell PRIVATE lightwell::viewer CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json OpenSSL::Crypto lightwell_warnings)
 # app/ is the command line's glue: options, manifests, hashes and files. Its time goes into
 # CLI11's and nlohmann::json's templates, whose -O3 code buys nothing here; -O1 compiles it in

@@ -38,6 +38,7 @@ struct BatchOptions {
   int jobs = 1;
   int threads_per_job = 0;  // 0: the cores shared out among the jobs
   bool force = false, quiet = false, render = false;
+  bool plot = false;  // each solve draws its grids' isolux plans (solve --plot)
   double memory_limit_gib = 0;  // per job, resident memory (polled); 0: none
   double timeout_s = 0;         // per job; 0: none
   // `lightwell daylight` for every scene: its own sky, --sky's, or the year of --epw.

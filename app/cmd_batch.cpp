@@ -481,6 +481,7 @@ void BatchRun::stop_children() {
 
 Command child_command(const BatchOptions &o) {
   Command c;
+  if (o.plot) c.options.push_back("--plot");  // in the inputs' hash: a plotted result differs
   if (!o.daylight && o.sky.empty() && o.sky_lx <= 0 && o.epw.empty() && o.blinds < 0) return c;
   c.name = "daylight";
   if (!o.epw.empty() && !o.sky.empty()) throw InputError("command line", "--epw", "give --sky or --epw, not both");
@@ -713,6 +714,7 @@ Action add_batch_command(CLI::App &app) {
   cmd->add_flag("--force", o->force, "Solve every scene again, even those whose inputs are unchanged");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress line (one line per finished scene still goes to stdout)");
   cmd->add_flag("--render", o->render, "Render every view of every scene (where the manifest does not say)");
+  cmd->add_flag("--plot", o->plot, "Draw every grid's isolux plan (grids/NAME.plan.png and .svg), as solve --plot");
   cmd->add_option("--memory-limit", o->memory_limit_gib,
                   "Resident memory each job may use, in GiB; a job over it is killed and its scene failed")
       ->check(CLI::PositiveNumber);

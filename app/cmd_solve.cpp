@@ -2,6 +2,8 @@
 // daylight, which solves under a sky or through a year of weather: options and messages.
 #include "commands.h"
 
+#include "lightwell/plan.h"
+
 #include "lightwell/annual.h"
 #include "lightwell/daylight.h"
 #include "lightwell/radiosity.h"
@@ -21,6 +23,7 @@ struct SolveOptions {
   int rays = 0;
   long long seed = -1;
   bool ambient = false;
+  bool plot = false;  // isolux plans of every grid (plan.h) beside the grids' CSV
   // lightwell daylight: the sky to solve under, or a year of weather.
   std::string sky, epw;
   double sky_lx = 0, ground = -1;
@@ -129,6 +132,8 @@ int run_solve(const SolveOptions &o, bool daylight) {
     }
   std::printf("wrote      %s/{solution.vtp, solution.lwb, report.json, timings.json, grids/%s}\n", o.outdir.c_str(),
               daylight_factors_apply(scene) ? ", daylight_factors.csv" : "");
+  if (o.plot && !r.grids.empty())
+    for (const std::string &f : plot_solved(o.outdir, "", "")) std::printf("wrote      %s\n", f.c_str());
   return 0;
 }
 
@@ -158,6 +163,8 @@ void add_solve_options(CLI::App *cmd, SolveOptions *o) {
       ->check(CLI::Range(1e-6, 10.0));
   cmd->add_option("--max-edge", o->max_edge_m, "Override the scene's maximum patch edge length (m)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--plot", o->plot,
+                "Also draw each grid's isolux plan, OUTDIR/grids/NAME.plan.png and .svg (as `lightwell plot`)");
 }
 
 }  // namespace

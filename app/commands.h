@@ -15,5 +15,6 @@ Action add_daylight_command(CLI::App &app);
 Action add_batch_command(CLI::App &app);
 Action add_view_command(CLI::App &app);
 Action add_render_command(CLI::App &app);
+Action add_plot_command(CLI::App &app);
 
 }  // namespace lw::app

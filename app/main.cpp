@@ -26,6 +26,7 @@ int main(int argc, char **argv) {
   reg(lw::app::add_daylight_command(app));
   reg(lw::app::add_batch_command(app));
   reg(lw::app::add_view_command(app));
+  reg(lw::app::add_plot_command(app));
   reg(lw::app::add_render_command(app));
   int threads = 0;
   app.add_option("--threads", threads, "Worker threads (default: all cores); results do not depend on it")

@@ -5,7 +5,7 @@ find_package(CGAL REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML
-             RenderingCore RenderingOpenGL2 InteractionStyle RenderingAnnotation
+             RenderingCore RenderingOpenGL2 InteractionStyle RenderingAnnotation FiltersCore FiltersModeling
              InteractionWidgets)
 find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

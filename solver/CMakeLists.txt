@@ -2,7 +2,7 @@
 add_library(lightwell_solver src/version.cpp)
 add_library(lightwell::solver ALIAS lightwell_solver)
 # The radiosity system, direct light, vertex radiosities, grids and the baked file.
-target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/luminaire_light.cpp src/baked_io.cpp
+target_sources(lightwell_solver PRIVATE src/radiosity.cpp src/lighting.cpp src/reconstruction.cpp src/luminaire_light.cpp src/baked_io.cpp
   src/timings.cpp
   src/sky_light.cpp)
 # The solve job: a scene to its solution and its files (what `lightwell solve` writes).

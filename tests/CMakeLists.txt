@@ -82,7 +82,7 @@ endif()
 if(LIGHTWELL_HAVE_PYTHON)
   set(py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "LIGHTWELL_EXECUTABLE=$<TARGET_FILE:lightwell>"
     "LIGHTWELL_SCAN_OUTPUTS=${LIGHTWELL_SCAN_DIR}")
-  foreach(t solve arrays render api)
+  foreach(t solve arrays render api plot)
     add_test(NAME python.${t} COMMAND ${LIGHTWELL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
       ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
     set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${py_env}" COST 30 FIXTURES_REQUIRED lightwell_outputs)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import atexit
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -41,7 +42,7 @@ threads = _lightwell.threads
 atexit.register(set_threads, None)  # the limit goes before TBB does
 __all__ = [
     "InputError", "Scene", "Patches", "Solution", "Grid", "Image",
-    "load", "from_dict", "from_arrays", "mesh", "solve", "render", "read_image", "batch", "executable",
+    "load", "from_dict", "from_arrays", "mesh", "solve", "render", "read_image", "plot", "batch", "executable",
     "set_threads", "threads",
 ]
 
@@ -302,6 +303,24 @@ def render(source: Union[Solution, PathLike], view: Optional[str] = None, *, spp
     else:
         pixels, lux, info = _lightwell.render_solved(os.fspath(source), view, rs)
     return Image(pixels, info, None if lux is None else lux[..., 0])
+
+
+def plot(folder: PathLike, grid: Optional[str] = None, output: Optional[PathLike] = None, *, width: int = 1400,
+         levels_lx: Optional[Sequence[float]] = None) -> list[str]:
+    """Isolux plans of a solved folder's grids, as ``lightwell plot`` draws them (docs/plans.md).
+
+    ``grid``: one grid's name (default: every grid). ``output``: a ``.png`` or ``.svg`` file for
+    one grid, or a folder for ``NAME.plan.png`` and ``.svg`` of each (default: the folder's
+    ``grids/``). ``width``: pixels (400 to 8000). ``levels_lx``: the isolux values (default:
+    round values over the grid's range). Returns the files written. A Solution is plotted
+    after ``Solution.write(folder)``."""
+    if not 400 <= int(width) <= 8000:
+        raise ValueError("width must be 400 to 8000 pixels")
+    levels = [float(v) for v in (levels_lx or [])]
+    if any(not (v > 0 and math.isfinite(v)) for v in levels):
+        raise ValueError("levels_lx must be positive, finite illuminances (lx)")
+    return list(_lightwell.plot_solved(os.fspath(folder), grid or "", os.fspath(output) if output else "", int(width),
+                                       levels))
 
 
 # ---- batches -------------------------------------------------------------------------------

@@ -1,6 +1,8 @@
 // The final ray-traced pass and image files, for lightwell.render and Image.save.
 #include "bindings.h"
 
+#include "lightwell/plan.h"
+
 #include "lightwell/render.h"
 
 #include <pybind11/stl.h>
@@ -88,6 +90,17 @@ void bind_render(py::module_ &m) {
         return render(baked, s.settings.form_factors, view, rs);
       },
       py::arg("solution"), py::arg("view"), py::arg("settings"));
+  m.def("plot_solved",
+        [](const std::string &outdir, const std::string &grid, const std::string &out, int width_px,
+           const std::vector<double> &levels_lx) {
+          PlanSettings ps;
+          ps.width_px = width_px;
+          ps.levels_lx = levels_lx;
+          py::gil_scoped_release nogil;
+          return plot_solved(outdir, grid, out, ps);
+        },
+        py::arg("outdir"), py::arg("grid"), py::arg("out"), py::arg("width_px"), py::arg("levels_lx"),
+        "Isolux plans of a solved folder's grids, as `lightwell plot` draws them (plan.h).");
   m.def("render_solved", [](const std::string &path, const std::optional<std::string> &view, const RenderSettings &rs) {
         SolvedFiles solved;
         {

@@ -190,62 +190,6 @@ std::vector<Rgb> daylight_irradiance(const Scene &scene, const PatchMesh &mesh, 
   return E;
 }
 
-std::vector<Rgb> vertex_values(const PatchMesh &pm, const std::vector<Rgb> &values) {
-  const OMesh &m = pm.mesh();
-  std::vector<Rgb> out(m.n_vertices(), Rgb(0, 0, 0));
-  lw::par::parallel_for(std::size_t(0), m.n_vertices(), [&](std::size_t vi) {
-    const OMesh::VertexHandle v = m.vertex_handle(static_cast<unsigned>(vi));
-    double area = 0;
-    Rgb mean(0, 0, 0);
-    for (auto f : m.vf_range(v)) {
-      const Patch &p = pm[std::size_t(f.idx())];
-      area += p.area_m2;
-      mean += p.area_m2 * values[std::size_t(f.idx())];
-    }
-    if (area <= 0) return;  // an isolated vertex
-    mean /= area;
-    if (!m.is_boundary(v)) {
-      out[vi] = mean;
-      return;
-    }
-    // Boundary: extrapolate from the interior with a least-squares plane B(x) = a + g·(x − v)
-    // through the centroids of the patches within two rings of v (all of one region, since
-    // regions share no vertices).
-    std::set<int> faces;
-    for (auto f : m.vf_range(v))
-      for (auto w : m.fv_range(f))
-        for (auto g : m.vf_range(w)) faces.insert(g.idx());
-    const auto &pv = m.point(v);
-    const Vec3 x0(pv[0], pv[1], pv[2]);
-    const Vec3 nrm = pm[std::size_t(m.cvf_begin(v)->idx())].normal;
-    const Vec3 ax = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
-    const Vec3 ay = nrm.cross(ax);
-    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-    Eigen::Matrix<double, 3, 3> AtB = Eigen::Matrix3d::Zero();  // columns: RGB
-    double spread = 0;
-    for (int f : faces) {
-      const Patch &p = pm[std::size_t(f)];
-      const Vec3 d = p.centroid_m - x0;
-      const Eigen::Vector3d row(1, d.dot(ax), d.dot(ay));
-      AtA += row * row.transpose();
-      AtB += row * values[std::size_t(f)].matrix().transpose();
-      spread = std::max(spread, d.norm());
-    }
-    // The fit needs centroids that span the plane; otherwise keep the average.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(AtA.bottomRightCorner<2, 2>() -
-                                                      AtA.bottomLeftCorner<2, 1>() * AtA.topRightCorner<1, 2>() /
-                                                          AtA(0, 0));
-    const double lam_min = es.eigenvalues().minCoeff() / AtA(0, 0);
-    if (faces.size() < 3 || !(lam_min > 1e-4 * spread * spread)) {
-      out[vi] = mean;
-      return;
-    }
-    const Eigen::Matrix3d coef = AtA.ldlt().solve(AtB);
-    for (int c = 0; c < 3; ++c) out[vi][c] = std::max(0.0, coef(0, c));
-  });
-  return out;
-}
-
 namespace {
 
 // The dense path: every patch's contribution to every point.

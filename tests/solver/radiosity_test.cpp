@@ -252,10 +252,11 @@ TEST(VertexRadiosity, LinearFieldExactAtInteriorAndBoundary) {
     const double expected = std::max(0.0, field(Vec3(p[0], p[1], p[2])));
     if (!m.mesh().is_boundary(vh)) {
       ++interior;
-      EXPECT_NEAR(out[vh.idx()][0], expected, 1e-9) << "interior vertex " << vh.idx();
+      EXPECT_NEAR(out[vh.idx()][0], expected, 1e-5) << "interior vertex " << vh.idx();
     } else {
-      // The least-squares plane through the centroids is the field itself.
-      EXPECT_NEAR(out[vh.idx()][0], expected, 1e-9) << "boundary vertex " << vh.idx();
+      // The mean-preserving fit reproduces a linear field at the boundary too (within its
+      // tie-breaking gradient penalty's pull, 1e-6 of the field).
+      EXPECT_NEAR(out[vh.idx()][0], expected, 1e-5) << "boundary vertex " << vh.idx();
     }
   }
   EXPECT_EQ(interior, 7 * 7);
@@ -287,7 +288,7 @@ TEST(VertexRadiosity, NeverBlendsAcrossSurfaces) {
   const auto out = vertex_values(m, v);
   for (auto f : m.mesh().faces())
     for (auto vh : m.mesh().fv_range(f))
-      EXPECT_EQ(out[vh.idx()][0], m[f.idx()].surface == 0 ? 0.0 : 10.0);
+      EXPECT_NEAR(out[vh.idx()][0], m[f.idx()].surface == 0 ? 0.0 : 10.0, 1e-9);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -22,3 +22,15 @@ lightwell_test(cornell_reference_tests cornell_reference_test.cpp)
 target_link_libraries(cornell_reference_tests PRIVATE lightwell::viewer nlohmann_json::nlohmann_json)
 target_compile_definitions(cornell_reference_tests PRIVATE LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(cornell_reference_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+
+# The vertex reconstruction: mean-preserving least squares, against final gather and the
+# patches' own values on the Cornell Box.
+lightwell_test(reconstruction_tests COST 60 reconstruction_test.cpp)
+target_link_libraries(reconstruction_tests PRIVATE lightwell::viewer nlohmann_json::nlohmann_json)
+target_compile_definitions(reconstruction_tests PRIVATE LIGHTWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(reconstruction_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+
+# Isolux plans (plan.h): the isolux values, golden plan and legend pictures.
+lightwell_test(plan_tests plan_test.cpp)
+target_link_libraries(plan_tests PRIVATE lightwell::viewer)
+add_dependencies(plan_tests lightwell)

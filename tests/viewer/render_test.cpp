@@ -452,6 +452,22 @@ TEST(Mirror, ShowsWhatItMirrors) {
   EXPECT_GT(mean_luminance(a), 0);
   EXPECT_GE(close, int(0.99 * n));
   EXPECT_LT(sum_rel / n, 2e-3);
+
+  // False colour in lux treats the mirror as glass is treated: each pixel shows the
+  // illuminance at the first diffuse surface along the reflected ray, which is what the
+  // mirrored camera sees directly (not attenuated by ρ_s: it is that surface's illuminance).
+  rs.illuminance = true;
+  const Image la = Renderer(b).render(cam, rs).illuminance, lm = Renderer(open).render(image, rs).illuminance;
+  int lux_close = 0, lit = 0;
+  for (int y = 0; y < la.height; ++y)
+    for (int x = 0; x < la.width; ++x) {
+      const double want = lm.at(la.width - 1 - x, y, 0);
+      lit += want > 0;
+      lux_close += std::abs(la.at(x, y, 0) - want) <= 1e-3 * want;
+    }
+  std::printf("mirror's false colour vs mirrored camera: %d of %d pixels within 0.1%%\n", lux_close, n);
+  EXPECT_EQ(lit, n);  // the mirrored view sees lit surfaces everywhere: nothing black
+  EXPECT_GE(lux_close, int(0.99 * n));
 }
 
 // An emitter seen in a sharp mirror has the radiance ρ_s E/π: counted once, by the highlight

@@ -1,9 +1,10 @@
 // The final pass's outputs: EXR radiance, tone-mapped sRGB, and false-colour pictures with
 // a legend, written through OpenImageIO, atomically.
 #include "lightwell/render.h"
+#include "lightwell/view.h"
 
-#include "render_font.h"
-
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <unistd.h>
@@ -60,19 +61,11 @@ void write_atomic(const std::string &path, const Image &img, OIIO::TypeDesc type
   }
 }
 
-double srgb_encode(double c) {
-  c = std::clamp(c, 0.0, 1.0);
-  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-}
-
 // Google's Turbo colour map (Mikhailov, 2019), polynomial approximation; x in [0, 1],
 // sRGB-encoded output.
 Rgb turbo(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  const double r = 0.13572138 + x * (4.61539260 + x * (-42.66032258 + x * (132.13108234 + x * (-152.94239396 + x * 59.28637943))));
-  const double g = 0.09140261 + x * (2.19418839 + x * (4.84296658 + x * (-14.18503333 + x * (4.27729857 + x * 2.82956604))));
-  const double b = 0.10667330 + x * (12.64194608 + x * (-60.58204836 + x * (110.36276771 + x * (-89.90310912 + x * 27.34824973))));
-  return Rgb(r, g, b).max(0.0).min(1.0);
+  const Srgb8 c = false_colour_ramp(x);  // the viewer's Turbo (view.h)
+  return Rgb(c[0], c[1], c[2]) / 255.0;
 }
 
 // The legend's steps per decade: 1, 1.5, 2, 3, 5, 7 (about 1.5 apart on a log scale).
@@ -177,6 +170,34 @@ FalseColorScale false_color_scale(const Image &values, const std::string &unit) 
   return s;
 }
 
+namespace {
+
+// The legend's text: DejaVu Sans (Debian's fonts-dejavu-core), drawn by OpenImageIO's
+// FreeType text rendering. A missing font is an error that names the package.
+constexpr const char *kLegendFont = "DejaVuSans";
+
+int text_width(const std::string &text, int size_px) {
+  const OIIO::ROI r = OIIO::ImageBufAlgo::text_size(text, size_px, kLegendFont);
+  if (!r.defined())
+    throw std::runtime_error("cannot draw the false-colour legend: the font DejaVu Sans was not found "
+                             "(Debian package fonts-dejavu-core): " + OIIO::geterror());
+  return r.width();
+}
+
+void draw_text(OIIO::ImageBuf &buf, int x, int top_y, const std::string &text, int size_px) {
+  const float white[3] = {1, 1, 1};
+  if (!OIIO::ImageBufAlgo::render_text(buf, x, top_y, text, size_px, kLegendFont, white, OIIO::ImageBufAlgo::TextAlignX::Left,
+                                       OIIO::ImageBufAlgo::TextAlignY::Top))
+    throw std::runtime_error("cannot draw the false-colour legend's text: " + buf.geterror());
+}
+
+}  // namespace
+
+std::string false_color_title(const FalseColorScale &scale) {
+  const std::string unit = scale.unit == "cd/m2" ? "cd/m\u00b2" : scale.unit;
+  return (scale.unit == "lx" ? "illuminance (" : "luminance (") + unit + "), log scale";
+}
+
 Image false_color(const Image &values, const FalseColorScale &scale) {
   const int W = values.width, H = values.height;
   const int bands = std::max(1, int(scale.bounds.size()) - 1);
@@ -187,10 +208,12 @@ Image false_color(const Image &values, const FalseColorScale &scale) {
     while (b + 1 < bands && v >= scale.bounds[std::size_t(b + 1)]) ++b;
     return b;
   };
-  // The legend strip: bar, band-edge numbers, unit; font scale k.
-  const int k = std::max(1, W / 256);
-  const int pad = 2 * k, bar_h = 8 * k, text_h = render_font::kHeight * k;
-  const int legend_h = pad + bar_h + k + pad + text_h + pad + text_h + pad;
+  // The legend strip below the picture, sized to its width: the title with the unit, the
+  // bar of bands, and the band edges' numbers. Text is 1/28 of the width (11 px at 320),
+  // and the strip about 4 text heights.
+  const int fs = std::max(8, int(std::lround(W / 28.0)));
+  const int pad = std::max(2, fs / 3), bar_h = fs, tick = std::max(1, fs / 4), line = fs + fs / 4;
+  const int legend_h = pad + line + bar_h + tick + line + pad;
   Image out(W, H + legend_h, 3);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -203,38 +226,37 @@ Image false_color(const Image &values, const FalseColorScale &scale) {
     for (int x = 0; x < W; ++x)
       for (int ch = 0; ch < 3; ++ch) out.at(x, y, ch) = 0.12f;
   const int x0 = pad, x1 = W - pad;  // the bar spans [x0, x1)
-  const int bar_y = H + pad;
+  const int title_y = H + pad, bar_y = title_y + line, text_y = bar_y + bar_h + tick;
   auto edge_x = [&](int b) { return x0 + int(std::lround(double(x1 - x0) * b / bands)); };
   for (int b = 0; b < bands; ++b)
     for (int y = bar_y; y < bar_y + bar_h; ++y)
       for (int x = edge_x(b); x < edge_x(b + 1); ++x)
         for (int ch = 0; ch < 3; ++ch) out.at(x, y, ch) = float(colour[std::size_t(b)][ch]);
-  const Rgb white(1, 1, 1);
-  const int text_y = bar_y + bar_h + k + pad;
+  OIIO::ImageBuf buf(OIIO::ImageSpec(W, H + legend_h, 3, OIIO::TypeDesc::FLOAT), out.pixels.data());
+  draw_text(buf, x0, title_y, false_color_title(scale), fs);
   // Band edges: a tick each; numbers where they fit, the first and the last always.
   const int edges = std::min(bands + 1, int(scale.bounds.size()));
   std::vector<int> left(static_cast<std::size_t>(edges)), width(static_cast<std::size_t>(edges));
   std::vector<std::string> text(static_cast<std::size_t>(edges));
   for (int b = 0; b < edges; ++b) {
-    const int ex = std::min(edge_x(b), W - k);
-    for (int y = bar_y + bar_h; y < bar_y + bar_h + k; ++y)  // tick
-      for (int x = ex; x < std::min(W, ex + k); ++x)
+    const int ex = std::min(edge_x(b), W - tick);
+    for (int y = bar_y + bar_h; y < text_y; ++y)
+      for (int x = ex; x < std::min(W, ex + std::max(1, fs / 8)); ++x)
         for (int ch = 0; ch < 3; ++ch) out.at(x, y, ch) = 1.0f;
     text[std::size_t(b)] = label(scale.bounds[std::size_t(b)]);
-    width[std::size_t(b)] = render_font::width(text[std::size_t(b)], k);
-    left[std::size_t(b)] = std::clamp(ex - width[std::size_t(b)] / 2, 0, std::max(0, W - width[std::size_t(b)] - k));
+    width[std::size_t(b)] = text_width(text[std::size_t(b)], fs);
+    left[std::size_t(b)] = std::clamp(ex - width[std::size_t(b)] / 2, 0, std::max(0, W - width[std::size_t(b)] - 1));
   }
-  const int gap = render_font::kAdvance * k;
+  const int gap = fs / 2;
   int last_end = -W;
   for (int b = 0; b < edges; ++b) {
     const std::size_t i = std::size_t(b);
     const bool end = b == 0 || b == edges - 1;
     const bool clear_right = b == edges - 1 || left[i] + width[i] + gap <= left[std::size_t(edges - 1)];
     if (!end && (left[i] < last_end + gap || !clear_right)) continue;
-    render_font::draw(out, text[i], left[i], text_y, k, white);
+    draw_text(buf, left[i], text_y, text[i], fs);
     last_end = left[i] + width[i];
   }
-  render_font::draw(out, scale.unit + " log", x0, text_y + text_h + pad, k, white);
   return out;
 }
 

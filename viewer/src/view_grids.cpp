@@ -29,6 +29,8 @@ std::vector<std::string> split_csv(const std::string &line) {
   return out;
 }
 
+}  // namespace
+
 MeasurementGrid read_grid_csv(const fs::path &path) {
   const std::string file = path.string();
   std::ifstream in(path);
@@ -76,8 +78,6 @@ MeasurementGrid read_grid_csv(const fs::path &path) {
   }
   return g;
 }
-
-}  // namespace
 
 std::vector<MeasurementGrid> read_grids(const std::string &outdir) {
   const fs::path dir = fs::path(outdir) / "grids";

@@ -96,17 +96,22 @@ vtkSmartPointer<vtkScalarBarActor> legend(vtkLookupTable *lut, const char *title
     t->SetFontSize(14);
   }
   bar->GetTitleTextProperty()->SetFontSize(15);
-  bar->UnconstrainedFontSizeOn();  // fixed point sizes: legible at any window size
+  bar->UnconstrainedFontSizeOn();  // the sizes place_legend sets, not VTK's fit to the box
   bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   return bar;
 }
 
-// A legend 150 pixels wide (its title's width at 15 points), 80% of the height, at the
-// left or right edge of a viewport of w × h pixels.
+// A legend sized to the viewport of w × h pixels: its labels 1/40 of the smaller side (7 to
+// 14 px), its width nine label heights (72 px of a 320 px window, 126 px of 1024 × 768),
+// 80% of the height, at the left or right edge.
 void place_legend(vtkScalarBarActor *bar, bool left, int w, int h) {
   w = std::max(w, 1);
   h = std::max(h, 1);
-  const double width = std::min(150.0 / w, 0.45), margin = std::min(10.0 / w, 0.02);
+  const int label_px = std::clamp(int(std::lround(std::min(w, h) / 40.0)), 7, 14);
+  bar->GetLabelTextProperty()->SetFontSize(label_px);
+  bar->GetAnnotationTextProperty()->SetFontSize(label_px);
+  bar->GetTitleTextProperty()->SetFontSize(label_px + 1);
+  const double width = std::min(9.0 * label_px / w, 0.45), margin = std::min(10.0 / w, 0.02);
   bar->GetPositionCoordinate()->SetValue(left ? margin : 1 - width - margin, 0.1);
   bar->SetWidth(width);
   bar->SetHeight(0.8);

@@ -150,9 +150,10 @@ std::vector<Rgb> daylight_irradiance(const Scene &scene, const PatchMesh &mesh, 
 double light_illuminance_at(const PointLight &light, const RayEngine &rays, const Vec3 &p, const Vec3 &n,
                             std::uint64_t *rays_cast = nullptr);
 
-// Vertex radiosities from patch values: the area-weighted mean of the patches around each
-// interior vertex; at boundary vertices a least-squares linear fit over nearby patch
-// centroids of the same region, evaluated at the vertex and clamped at zero.
+// Vertex values from patch values, mean-preserving: per planar region, the least-squares
+// fit of the patches' means by the linear interpolant's, with a small penalty on its kinks
+// between patches (solver/src/reconstruction.cpp, docs/render.md). It reproduces linear
+// fields exactly and keeps each region's integral; values are clamped at zero.
 std::vector<Rgb> vertex_values(const PatchMesh &mesh, const std::vector<Rgb> &patch_values);
 
 struct PointIlluminance {

@@ -208,8 +208,12 @@ struct FalseColorScale {
 // percentile of its non-zero values, lo the step at or below the 1st, kept within one to
 // three decades below hi.
 FalseColorScale false_color_scale(const Image &values, const std::string &unit);
-// The false-colour picture of a one-channel image, with a legend strip below it (the band
-// colours and their edges in numbers, and the unit). RGB in [0, 1], sRGB-encoded.
+// The legend's title: "illuminance (lx), log scale" or "luminance (cd/m²), log scale".
+std::string false_color_title(const FalseColorScale &scale);
+// The false-colour picture of a one-channel image, with a legend strip below it: the title
+// with the unit, the band colours and their edges in numbers, in DejaVu Sans at 1/28 of the
+// image's width (fonts-dejavu-core; throws std::runtime_error without it). RGB in [0, 1],
+// sRGB-encoded.
 Image false_color(const Image &values, const FalseColorScale &scale);
 // Writes 8-bit sRGB to PNG (or any 8-bit format by extension), atomically.
 void write_display_image(const std::string &path, const Image &srgb, const ImageAttributes &attributes = {});

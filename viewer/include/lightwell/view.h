@@ -9,6 +9,7 @@
 #include "lightwell/radiosity.h"
 
 #include <array>
+#include <filesystem>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -74,6 +75,9 @@ struct MeasurementGrid {
   std::vector<Vec3> position_m, normal;
   std::vector<double> e_lx, e_direct_lx, e_indirect_lx;  // illuminance (lx)
 };
+// Reads one grid file as `lightwell solve` writes it. Throws InputError naming the file and
+// line of a malformed row.
+MeasurementGrid read_grid_csv(const std::filesystem::path &path);
 // Reads OUTDIR/grids/*.csv, sorted by name; no folder means no grids. Throws InputError
 // naming the file and line of a malformed row.
 std::vector<MeasurementGrid> read_grids(const std::string &outdir);
