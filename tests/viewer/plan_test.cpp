@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -118,6 +119,64 @@ TEST(PlanGolden, FalseColourLegendMatchesItsGolden) {
   EXPECT_GT(fc.height, 320 + 30);
   EXPECT_LT(fc.height, 320 + 320 / 6);
   expect_like_golden(dir / "fc.png", kGolden + "cornell-box-false-colour-lux.png");
+}
+
+// A two-storey stack: the grid at 0.8 m over the ground floor, a luminaire under its ceiling
+// at 2.9 m, the first floor's slab at 3 m (its underside faces the grid) and a luminaire over
+// it at 5.9 m. The plan shows the first luminaire only.
+TEST(PlanLayout, LeavesOutTheLuminairesOfTheStoreysAbove) {
+  BakedSolution b;
+  b.scene_name = "two storeys";
+  b.up = Vec3(0, 1, 0);
+  b.vertices_m = {Vec3(0, 3, 0), Vec3(0, 3, 4), Vec3(4, 3, 4), Vec3(4, 3, 0)};  // the slab, facing down
+  b.faces = {{0, 3, 2}, {0, 2, 1}};
+  for (std::size_t f = 0; f < b.faces.size(); ++f) {
+    const Vec3 &p0 = b.vertices_m[std::size_t(b.faces[f][0])], &p1 = b.vertices_m[std::size_t(b.faces[f][1])],
+               &p2 = b.vertices_m[std::size_t(b.faces[f][2])];
+    ASSERT_LT((p1 - p0).cross(p2 - p0).y(), 0) << "the slab's underside faces the grid";
+  }
+  b.face_emission.assign(2, Rgb::Zero());
+  b.face_radiosity.assign(2, Rgb::Zero());
+  b.face_irradiance_lx.assign(2, Rgb::Zero());
+  b.face_material.assign(2, 0);
+  b.face_surface.assign(2, 0);
+  b.materials.resize(1);
+  for (double y : {2.9, 5.9}) {
+    PointLight l;
+    l.name = "lamp at " + std::to_string(y);
+    l.position_m = Vec3(2, y, 2);
+    b.lights.push_back(l);
+  }
+  GridResult g;
+  g.name = "ground";
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      PointIlluminance p;
+      p.position_m = Vec3(0.5 + i, 0.8, 0.5 + j);
+      p.normal = Vec3(0, 1, 0);
+      p.direct_lx = 100 + 20 * i + 5 * j;
+      g.points.push_back(p);
+    }
+  g.e_min_lx = 100;
+  g.e_max_lx = 175;
+  g.e_avg_lx = 137.5;
+  TempDir dir;
+  write_plan(b, g, dir / "plan.svg");
+  std::ifstream in(dir.path / "plan.svg");
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t count = 0;
+  for (std::size_t at = svg.find("class=\"luminaire\""); at != std::string::npos; at = svg.find("class=\"luminaire\"", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << "the luminaire over the slab shows through it";
+  // Without the slab, both.
+  b.faces.clear();
+  write_plan(b, g, dir / "open.svg");
+  std::ifstream in2(dir.path / "open.svg");
+  const std::string open((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());
+  count = 0;
+  for (std::size_t at = open.find("class=\"luminaire\""); at != std::string::npos; at = open.find("class=\"luminaire\"", at + 1))
+    ++count;
+  EXPECT_EQ(count, 2u);
 }
 
 // `solve --plot` draws every grid's plan beside its CSV; `batch --plot` passes it on, and its

@@ -228,6 +228,38 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
     cuts.push_back({q0, q1});
     grow(q0), grow(q1);
   }
+  // What lights the grid's room: a luminaire, or an emitting patch, counts when no surface
+  // facing the grid lies between the grid's plane and it, straight below it. So a storey's
+  // plan does not show the luminaires of the storeys above, behind their floor slabs.
+  auto height = [&](const Vec3 &p) { return (p - l.origin_m).dot(l.normal); };
+  std::vector<std::size_t> facing;  // patches above the plane that face it
+  for (std::size_t f = 0; f < baked.faces.size(); ++f) {
+    const Vec3 &p0 = baked.vertices_m[std::size_t(baked.faces[f][0])], &p1 = baked.vertices_m[std::size_t(baked.faces[f][1])],
+               &p2 = baked.vertices_m[std::size_t(baked.faces[f][2])];
+    const Vec3 nf = (p1 - p0).cross(p2 - p0);
+    if (nf.dot(l.normal) < -0.5 * nf.norm() && height((p0 + p1 + p2) / 3) > 0.05 && near(to2(p0))) facing.push_back(f);
+  }
+  auto in_room = [&](const Vec3 &p) {
+    const double h = height(p);
+    if (!(h > 0)) return false;
+    const Plane2 q = to2(p);
+    for (std::size_t f : facing) {
+      Plane2 t[3];
+      double hmax = 0;
+      for (int c = 0; c < 3; ++c) {
+        const Vec3 &v = baked.vertices_m[std::size_t(baked.faces[f][std::size_t(c)])];
+        t[c] = to2(v);
+        hmax = std::max(hmax, height(v));
+      }
+      if (hmax > h - 0.05) continue;  // at the light's height or above it: its own ceiling
+      const double d = (t[1].a - t[0].a) * (t[2].b - t[0].b) - (t[2].a - t[0].a) * (t[1].b - t[0].b);
+      if (d == 0) continue;
+      const double u = ((q.a - t[0].a) * (t[2].b - t[0].b) - (t[2].a - t[0].a) * (q.b - t[0].b)) / d;
+      const double w = ((t[1].a - t[0].a) * (q.b - t[0].b) - (q.a - t[0].a) * (t[1].b - t[0].b)) / d;
+      if (u >= 0 && w >= 0 && u + w <= 1) return false;  // a slab between the grid and the light
+    }
+    return true;
+  };
   // Emitting surfaces: the outline of their patches (the edges that only one emitting patch
   // has), projected.
   std::vector<std::array<Plane2, 2>> emitter_edges;
@@ -235,6 +267,7 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
     std::map<std::pair<int, int>, int> count;
     for (std::size_t f = 0; f < baked.faces.size(); ++f) {
       if (!(luminance_y(baked.face_emission[f]) > 0)) continue;
+      if (!in_room(baked.vertices_m[std::size_t(baked.faces[f][0])])) continue;
       for (int c = 0; c < 3; ++c) {
         const int a = baked.faces[f][std::size_t(c)], b = baked.faces[f][std::size_t((c + 1) % 3)];
         ++count[{std::min(a, b), std::max(a, b)}];
@@ -249,7 +282,7 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
   std::vector<Plane2> lums;
   for (const PointLight &pl : baked.lights) {
     const Plane2 q = to2(pl.position_m);
-    if (near(q)) lums.push_back(q), grow(q);
+    if (near(q) && in_room(pl.position_m)) lums.push_back(q), grow(q);
   }
 
   // The page: the plan at the left, the legend at its right, the scale bar and the title
@@ -465,15 +498,20 @@ std::vector<std::string> plot_solved(const std::string &outdir, const std::strin
   std::vector<std::string> written;
   for (const auto &csv : csvs) {
     const GridResult g = read_grid_result(csv.string());
-    if (to_folder) {
-      const fs::path base = out.empty() ? dir / "grids" : fs::path(out);
-      for (const char *ext : {".plan.png", ".plan.svg"}) {
-        written.push_back((base / (g.name + ext)).string());
-        write_plan(solved.baked, g, written.back(), settings);
+    try {
+      if (to_folder) {
+        const fs::path base = out.empty() ? dir / "grids" : fs::path(out);
+        for (const char *ext : {".plan.png", ".plan.svg"}) {
+          written.push_back((base / (g.name + ext)).string());
+          write_plan(solved.baked, g, written.back(), settings);
+        }
+      } else {
+        write_plan(solved.baked, g, out, settings);
+        written.push_back(out);
       }
-    } else {
-      write_plan(solved.baked, g, out, settings);
-      written.push_back(out);
+    } catch (const InputError &e) {
+      if (e.file() != g.name) throw;
+      throw InputError(csv.string(), e.where(), e.reason());  // the grid's own file, not its name
     }
   }
   return written;
