@@ -191,8 +191,10 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
   vtkPolyData *tri = delaunay->GetOutput();
   if (tri->GetNumberOfPolys() == 0) throw InputError(grid.name, "", "the grid's points could not be triangulated");
 
-  const std::vector<double> levels =
-      settings.levels_lx.empty() ? plan_levels(grid.e_min_lx, grid.e_max_lx) : settings.levels_lx;
+  std::vector<double> levels = settings.levels_lx.empty() ? plan_levels(grid.e_min_lx, grid.e_max_lx) : settings.levels_lx;
+  levels.erase(std::remove_if(levels.begin(), levels.end(), [](double v) { return !std::isfinite(v); }), levels.end());
+  std::sort(levels.begin(), levels.end());  // the bands need them ascending, given in any order
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
   l.e_avg_lx = grid.e_avg_lx;
   l.e_min_lx = grid.e_min_lx;
   l.e_max_lx = grid.e_max_lx;
