@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
+#include <sstream>
 #include <string>
 
 namespace lw {
@@ -177,6 +179,66 @@ TEST(PlanLayout, LeavesOutTheLuminairesOfTheStoreysAbove) {
   for (std::size_t at = open.find("class=\"luminaire\""); at != std::string::npos; at = open.find("class=\"luminaire\"", at + 1))
     ++count;
   EXPECT_EQ(count, 2u);
+}
+
+// An irregular point list (random points on a 3 × 2 m plane) under a linear field
+// E = 100 + 40 x lx: triangulated by Delaunay, its isolux lines must lie on the lines
+// x = (E − 100) / 40, exactly up to the SVG's 0.01 px, since linear interpolation on any
+// triangulation reproduces a linear field.
+TEST(PlanLayout, IrregularGridsAreTriangulatedAndContouredExactlyOnALinearField) {
+  BakedSolution b;
+  b.scene_name = "irregular";
+  GridResult g;
+  g.name = "points";
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0, 3), uz(0, 2);
+  g.e_min_lx = 1e9;
+  g.e_max_lx = -1e9;
+  double sum = 0;
+  for (int i = 0; i < 150; ++i) {
+    PointIlluminance p;
+    p.position_m = Vec3(i == 0 ? 0 : i == 1 ? 3 : ux(rng), 0.8, uz(rng));
+    p.normal = Vec3(0, 1, 0);
+    p.direct_lx = 100 + 40 * p.position_m.x();
+    g.points.push_back(p);
+    g.e_min_lx = std::min(g.e_min_lx, p.direct_lx);
+    g.e_max_lx = std::max(g.e_max_lx, p.direct_lx);
+    sum += p.direct_lx;
+  }
+  g.e_avg_lx = sum / 150;
+  TempDir dir;
+  write_plan(b, g, dir / "plan.svg");
+  std::ifstream in(dir.path / "plan.svg");
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto attr = [&](const std::string &name, std::size_t from) {
+    const std::size_t at = svg.find(name + "=\"", from) + name.size() + 2;
+    return svg.substr(at, svg.find('"', at) - at);
+  };
+  const std::size_t plan = svg.find("<g id=\"plan\"");
+  ASSERT_NE(plan, std::string::npos);
+  const double s = std::stod(attr("data-px-per-m", plan));
+  const double ox = std::stod(attr("data-origin-px", plan));
+  const double x0 = g.points.front().position_m.x();  // the frame's origin: the first point
+  int lines = 0, vertices = 0;
+  double worst_m = 0;
+  std::set<double> levels;
+  for (std::size_t at = svg.find("class=\"isolux\""); at != std::string::npos; at = svg.find("class=\"isolux\"", at + 1)) {
+    const double level = std::stod(attr("data-lx", at));
+    levels.insert(level);
+    std::istringstream pts(attr("points", at));
+    std::string pair;
+    while (pts >> pair) {
+      const double x_px = std::stod(pair.substr(0, pair.find(',')));
+      const double x_m = x0 + (x_px - ox) / s;
+      worst_m = std::max(worst_m, std::abs(x_m - (level - 100) / 40));
+      ++vertices;
+    }
+    ++lines;
+  }
+  std::printf("  %d isolux lines, %d vertices: worst %.2g m off the exact line\n", lines, vertices, worst_m);
+  EXPECT_EQ(levels, (std::set<double>{125, 150, 175, 200}));  // plan_levels(100, 220)
+  EXPECT_GT(vertices, 20);
+  EXPECT_LT(worst_m, 0.01 / s + 1e-9);
 }
 
 // `solve --plot` draws every grid's plan beside its CSV; `batch --plot` passes it on, and its
