@@ -45,7 +45,7 @@ TEST(Reconstruction, ReproducesALinearFieldExactly) {
   // every patch's mean, and the curvature penalty does not see it: the fit must return it.
   const Floor f(0.2);
   ASSERT_GT(f.mesh.size(), 100u);
-  auto field = [](const Vec3 &x) { return Rgb(10 + 3 * x.x(), 5 - 2 * x.z(), 1 + x.x() - x.z()); };
+  auto field = [](const Vec3 &x) -> Rgb { return Rgb(10 + 3 * x.x(), 5 - 2 * x.z(), 1 + x.x() - x.z()); };
   std::vector<Rgb> B(f.mesh.size());
   for (std::size_t i = 0; i < B.size(); ++i) B[i] = field(f.mesh[i].centroid_m);
   const std::vector<Rgb> v = vertex_values(f.mesh, B);
@@ -65,7 +65,7 @@ TEST(Reconstruction, PreservesEveryPatchMeanOfASmoothField) {
   // at the peak for smoothness), and the area-weighted total exact. The old area-weighted
   // vertex means were 2.6 % off at worst and lost 0.23 % of the total.
   const Floor f(0.1);
-  auto field = [](const Vec3 &x) {
+  auto field = [](const Vec3 &x) -> Rgb {  // an Rgb, not an Eigen expression of a temporary
     const double r2 = (x - Vec3(0.7, 0, -0.5)).squaredNorm(), c2 = 1 / (1 + r2 / 0.64);
     return Rgb(1, 1, 1) * (2 + 100 * c2 * c2);
   };
