@@ -20,14 +20,11 @@
 #include <vtkPolyData.h>
 #include <vtkStripper.h>
 
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -85,29 +82,6 @@ namespace plan {
 Colour turbo8(double x) {
   const Srgb8 c = false_colour_ramp(x);
   return {c[0], c[1], c[2]};
-}
-
-void write_text_atomic(const std::string &path, const std::string &text) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp-" +
-                                               std::to_string(getpid()) + "-" + std::to_string(counter++));
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + path);
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + path + ": " + ec.message());
-  }
 }
 
 namespace {
@@ -304,6 +278,17 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
   l.plan_box = {pad, pad, (x1 - x0) * s, plan_h};
   auto px = [&](const Plane2 &q) { return Pt{l.origin_px.x + q.a * s, l.origin_px.y - q.b * s}; };
 
+  // A VTK cell's points (plan coordinates in x, y) on the page.
+  auto pixels_of = [&](vtkPolyData *data, vtkIdList *ids) {
+    std::vector<Pt> p;
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
+      double x[3];
+      data->GetPoint(ids->GetId(k), x);
+      p.push_back(px({x[0], x[1]}));
+    }
+    return p;
+  };
+
   // Bands: between E_min, the levels and E_max (VTK's banded contours, one band index per
   // polygon), coloured by the renderer's Turbo map from the lowest band to the highest.
   l.band_edges_lx.push_back(grid.e_min_lx);
@@ -332,11 +317,7 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
       out->GetCellPoints(c, ids);
       Layout::Polygon poly;
       poly.band = std::clamp(index ? int(std::lround(index->GetTuple1(c))) : 0, 0, nb - 1);
-      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
-        double x[3];
-        out->GetPoint(ids->GetId(k), x);
-        poly.pts.push_back(px({x[0], x[1]}));
-      }
+      poly.pts = pixels_of(out, ids);
       if (poly.pts.size() >= 3) l.bands.push_back(std::move(poly));
     }
   }
@@ -357,11 +338,7 @@ Layout layout(const BakedSolution &baked, const GridResult &grid, const PlanSett
       if (ids->GetNumberOfIds() < 2 || !value) continue;
       Layout::Isoline line;
       line.level_lx = value->GetTuple1(ids->GetId(0));
-      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
-        double x[3];
-        out->GetPoint(ids->GetId(k), x);
-        line.pts.push_back(px({x[0], x[1]}));
-      }
+      line.pts = pixels_of(out, ids);
       l.isolines.push_back(std::move(line));
     }
   }

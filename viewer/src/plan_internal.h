@@ -82,7 +82,4 @@ Colour turbo8(double x);
 void write_svg(const Layout &l, const BakedSolution &baked, const GridResult &grid, const std::string &path);
 void write_png(const Layout &l, const std::string &path);
 
-// Writes `text` to `path` through a temporary file beside it and a rename.
-void write_text_atomic(const std::string &path, const std::string &text);
-
 }  // namespace lw::plan

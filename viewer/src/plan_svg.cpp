@@ -3,6 +3,8 @@
 // the SVG is written here from the same layout that VTK renders to PNG.
 #include "plan_internal.h"
 
+#include "lightwell/meshing.h"
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -118,7 +120,7 @@ void write_svg(const Layout &l, const BakedSolution &baked, const GridResult &gr
     o << ">" << escape(t.text) << "</text>\n";
   }
   o << "</g>\n</svg>\n";
-  write_text_atomic(path, o.str());
+  write_file_atomic(path, o.str());  // meshing.h
 }
 
 }  // namespace lw::plan
