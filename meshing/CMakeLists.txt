@@ -39,7 +39,8 @@ set_source_files_properties(src/refine_cgal.cpp PROPERTIES SKIP_PRECOMPILE_HEADE
 # The geometry kernels that the fuzz corpora's replay spends its time in stay optimised in an
 # unoptimised sanitizer build (scripts/test --sanitize --ci builds -O0): CGAL's templates run
 # about ten times slower without inlining.
-if(LIGHTWELL_SANITIZE)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type)
+if(LIGHTWELL_SANITIZE AND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type}}" MATCHES "-O0")
   set_source_files_properties(src/refine_cgal.cpp src/patch_mesh.cpp src/polygon_cut.cpp src/overlaps.cpp
     PROPERTIES COMPILE_OPTIONS -O1)
 endif()

@@ -82,6 +82,25 @@ endif()
 if(LIGHTWELL_HAVE_PYTHON)
   set(py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "LIGHTWELL_EXECUTABLE=$<TARGET_FILE:lightwell>"
     "LIGHTWELL_SCAN_OUTPUTS=${LIGHTWELL_SCAN_DIR}")
+  # Under a sanitizer the module needs its runtime loaded before anything else: the Python
+  # interpreter is not built with it, so the runtime is preloaded. LeakSanitizer is off there:
+  # it would report the interpreter's own allocations, which live until exit.
+  if(LIGHTWELL_SANITIZE)
+    set(py_preload "")
+    foreach(pair IN ITEMS address:asan undefined:ubsan thread:tsan)
+      string(REPLACE ":" ";" pair "${pair}")
+      list(GET pair 0 kind)
+      list(GET pair 1 rt)
+      if(LIGHTWELL_SANITIZE MATCHES "${kind}")
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=lib${rt}.so
+          OUTPUT_VARIABLE rt_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+        list(APPEND py_preload "${rt_path}")
+      endif()
+    endforeach()
+    list(JOIN py_preload ":" py_preload)
+    list(APPEND py_env "LD_PRELOAD=${py_preload}"
+      "ASAN_OPTIONS=detect_leaks=0:strict_string_checks=1:detect_stack_use_after_return=1")
+  endif()
   foreach(t solve arrays render api plot)
     add_test(NAME python.${t} COMMAND ${LIGHTWELL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
       ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
@@ -89,8 +108,11 @@ if(LIGHTWELL_HAVE_PYTHON)
   endforeach()
   # `pip install .` into a new virtual environment, then the package and its executable used
   # from there: a build of the libraries of its own (build/pip, about 10 minutes on two cores
-  # in a fresh clone), started among the first.
-  add_test(NAME python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh
-    ${LIGHTWELL_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-venv)
-  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 3600 COST 3000 FIXTURES_REQUIRED lightwell_outputs)
+  # in a fresh clone), started among the first. Not in a sanitizer build: pip builds its own
+  # copy without the sanitizer, so nothing the test runs would be checked.
+  if(NOT LIGHTWELL_SANITIZE)
+    add_test(NAME python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh
+      ${LIGHTWELL_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-venv)
+    set_tests_properties(python.pip_install PROPERTIES TIMEOUT 3600 COST 3000 FIXTURES_REQUIRED lightwell_outputs)
+  endif()
 endif()

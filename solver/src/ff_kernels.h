@@ -102,16 +102,23 @@ inline double point_to_triangle(const Vec3 &p, const Vec3 &n, const Vec3 *tri, c
   return m < 3 ? 0.0 : contour_integral(p, n, clipped, m);
 }
 
-// A piece of the receiver with its share of the integral ∫ F(x → A_j) dA_x (m²).
+// A piece of the receiver with its share of the integral ∫ F(x → A_j) dA_x (m²). Left
+// uninitialised (ReceiverIntegral writes every leaf it hands out).
 struct Leaf {
   Vec3 v[3];
-  double area = 0, q = 0;
+  double area, q;  // m², m²
 };
 
 // Adaptive receiver integral (see kAbsTol): returns ∫_P F(x → Q) dA_x / A_P, and the pieces.
 // About 750 KB: allocate one per thread, on the heap.
 class ReceiverIntegral {
 public:
+  // User-provided, so that make_unique leaves the scratch arrays uninitialised: zeroing
+  // 750 KB for each row of form factors took a quarter of a small scene's form-factor time
+  // (and, under AddressSanitizer, an mmap and a page fault per page for each row). Both
+  // arrays are written before they are read.
+  ReceiverIntegral() {}
+
   // `min_depth` (≥ 1): levels refined whatever the estimates say. One level gives the error
   // estimate; touching pairs take two, as their integrand peaks at a shared corner that the
   // first points may all miss.

@@ -390,6 +390,14 @@ TEST(BatchFailures, BrokenScenesAreRecordedAndTheRestFinish) {
 // --memory-limit counts resident memory: the coarse Cornell Box (about 150 MiB resident,
 // though Embree and TBB reserve several times that in address space) solves under 0.5 GiB;
 // a dense solve at 0.025 m patches (15,308 of them: 1.03 GiB resident 3 s in) is killed.
+// Under AddressSanitizer, which reserves terabytes for its shadow, the limit is 1.25 GiB:
+// its quarantine, redzones and shadow took the coarse box to 0.50 GiB resident, and the
+// dense one's 0.94 GB matrix alone takes it past 1.25.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr const char *kMemoryLimitGiB = "1.25";
+#else
+constexpr const char *kMemoryLimitGiB = "0.5";
+#endif
 TEST(BatchFailures, TheMemoryLimitIsOnResidentMemory) {
   TempDir tmp;
   const std::string cornell = (kData / "cornell-box" / "scene.json").string();
@@ -401,18 +409,20 @@ TEST(BatchFailures, TheMemoryLimitIsOnResidentMemory) {
   write_text(tmp.path() / "manifest.json", m.dump(1));
   const fs::path out = tmp.path() / "out";
   const CliRun r = lightwell("-q batch " + (tmp.path() / "manifest.json").string() + " -o " + out.string() +
-                                 " --jobs 2 --threads-per-job 1 --memory-limit 0.5",
+                                 " --jobs 2 --threads-per-job 1 --memory-limit " + kMemoryLimitGiB,
                              tmp.path() / "log");
   EXPECT_EQ(r.status, 1) << r.output;
   const json s = read_json(out / "summary.json");
-  EXPECT_EQ(entry(s, "coarse").at("status"), "ok") << r.output;
-  EXPECT_LT(entry(s, "coarse").at("peak_memory_mib").get<double>(), 512);
+  const double limit_gib = std::stod(kMemoryLimitGiB);
+  ASSERT_EQ(entry(s, "coarse").at("status"), "ok") << r.output;
+  EXPECT_LT(entry(s, "coarse").at("peak_memory_mib").get<double>(), 1024 * limit_gib);
   const json &dense = entry(s, "dense");
   EXPECT_EQ(dense.at("status"), "failed");
   const std::string error = dense.value("error", "");
   EXPECT_NE(error.find("used more than its memory limit: "), std::string::npos) << error;
-  EXPECT_NE(error.find("GiB resident, over --memory-limit 0.5 GiB"), std::string::npos) << error;
-  EXPECT_GT(std::stod(error.substr(error.find("limit: ") + 7)), 0.5) << error;
+  EXPECT_NE(error.find(std::string("GiB resident, over --memory-limit ") + kMemoryLimitGiB + " GiB"), std::string::npos)
+      << error;
+  EXPECT_GT(std::stod(error.substr(error.find("limit: ") + 7)), limit_gib) << error;
   EXPECT_FALSE(fs::exists(out / "dense"));
 }
 

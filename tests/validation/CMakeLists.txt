@@ -8,5 +8,10 @@ target_compile_definitions(lightwell_validate PRIVATE
   LIGHTWELL_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference")
 add_test(NAME validation_matches_committed_table
          COMMAND lightwell_validate --check ${CMAKE_SOURCE_DIR}/docs/validation.json)
-# COST: the longest test (about 3 minutes) starts first, so that the others run beside it.
-set_tests_properties(validation_matches_committed_table PROPERTIES TIMEOUT 900 COST 100000)
+# COST: the longest test (about 5 minutes) starts first, so that the others run beside it.
+# Under a sanitizer it takes many times as long (ASan: the furnace section 304 s against 11 s).
+set(validation_timeout 900)
+if(LIGHTWELL_SANITIZE)
+  set(validation_timeout 5400)
+endif()
+set_tests_properties(validation_matches_committed_table PROPERTIES TIMEOUT ${validation_timeout} COST 100000)

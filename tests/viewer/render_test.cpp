@@ -525,6 +525,9 @@ struct Golden {
   const char *lwb, *exr;
   DiffuseMode mode;
 };
+// How ctest's test names show the parameter (the default prints its bytes, pointers and all,
+// so the name changed with every build).
+void PrintTo(const Golden &g, std::ostream *os) { *os << g.lwb << " -> " << g.exr; }
 
 class GoldenImage : public ::testing::TestWithParam<Golden> {};
 
@@ -561,7 +564,15 @@ INSTANTIATE_TEST_SUITE_P(CornellBoxes, GoldenImage,
                                            Golden{"cornell-box.lwb", "cornell-box-final-gather.exr",
                                                   DiffuseMode::FinalGather},
                                            Golden{"cornell-box-specular.lwb", "cornell-box-specular.exr",
-                                                  DiffuseMode::Interpolated}));
+                                                  DiffuseMode::Interpolated}),
+                         // Named after the golden image.
+                         [](const ::testing::TestParamInfo<Golden> &info) {
+                           std::string n = info.param.exr;
+                           n = n.substr(0, n.find('.'));
+                           for (char &c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
 
 // ---- Determinism, sampling -----------------------------------------------------------------
 

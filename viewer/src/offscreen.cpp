@@ -7,7 +7,9 @@
 
 #include <X11/Xlib.h>
 
+#include <dlfcn.h>
 #include <fcntl.h>
+#include <link.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -163,12 +165,46 @@ OffscreenDisplay::~OffscreenDisplay() = default;
 
 std::string OffscreenDisplay::name() const { return DisplayString(display_.get()); }
 
+namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+#define LW_LEAK_CHECKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LW_LEAK_CHECKS 1
+#endif
+#endif
+
+// Under LeakSanitizer, the GL driver that Mesa loaded for a window (a `*_dri.so`) stays
+// mapped until exit. XCloseDisplay unloads it; LSan then no longer scans its data for
+// pointers, and the blocks the driver still holds there are reported as leaks of an
+// "<unknown module>", which no suppression can name (docs/hardening.md). Only in sanitizer
+// builds: elsewhere the driver is unloaded as Mesa intends.
+void keep_gl_driver_loaded() {
+#ifdef LW_LEAK_CHECKS
+  std::vector<std::string> drivers;
+  dl_iterate_phdr(
+      [](dl_phdr_info *info, size_t, void *out) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("_dri.so") != std::string::npos)
+          static_cast<std::vector<std::string> *>(out)->push_back(name);
+        return 0;
+      },
+      &drivers);
+  // Outside the callback, which holds the loader's lock. The handle is kept on purpose.
+  for (const std::string &d : drivers) dlopen(d.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+#endif
+}
+
+}  // namespace
+
 void prepare_offscreen_window(vtkRenderWindow *win, const OffscreenDisplay &display) {
   win->SetDisplayId(display.get());
   win->SetOffScreenRendering(1);
   if (!win->SupportsOpenGL())
     throw std::runtime_error("OpenGL 3.2 is not available on the X display \"" + display.name() +
                              "\" (Mesa's libgl1-mesa-dri gives a software one)");
+  keep_gl_driver_loaded();  // SupportsOpenGL made a context: the driver is loaded
 }
 
 void write_png_atomic(vtkRenderWindow *win, const std::string &path) {
