@@ -165,8 +165,6 @@ OffscreenDisplay::~OffscreenDisplay() = default;
 
 std::string OffscreenDisplay::name() const { return DisplayString(display_.get()); }
 
-namespace {
-
 #if defined(__SANITIZE_ADDRESS__)
 #define LW_LEAK_CHECKS 1
 #elif defined(__has_feature)
@@ -195,8 +193,6 @@ void keep_gl_driver_loaded() {
   for (const std::string &d : drivers) dlopen(d.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
 #endif
 }
-
-}  // namespace
 
 void prepare_offscreen_window(vtkRenderWindow *win, const OffscreenDisplay &display) {
   win->SetDisplayId(display.get());

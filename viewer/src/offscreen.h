@@ -42,6 +42,10 @@ private:
 // A render window on `display`, offscreen, checked for OpenGL 3.2 (throws otherwise).
 void prepare_offscreen_window(vtkRenderWindow *win, const OffscreenDisplay &display);
 
+// Under LeakSanitizer only: keeps the GL driver that a window's context loaded mapped until
+// exit, so that LSan still scans it (offscreen.cpp). Call it once a window has a context.
+void keep_gl_driver_loaded();
+
 // Grabs the window's back buffer to PNG, atomically (a temporary file, then a rename).
 void write_png_atomic(vtkRenderWindow *win, const std::string &path);
 

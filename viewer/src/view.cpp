@@ -67,6 +67,7 @@ void run_viewer(const ViewOptions &o) {
     } else {
       if (!win->SupportsOpenGL())
         throw std::runtime_error("OpenGL 3.2 is not available on the X display \"" + display_name + "\"");
+      keep_gl_driver_loaded();
       vtkNew<vtkRenderWindowInteractor> rwi;
       vtkNew<viewer::ViewerStyle> style;
       style->set_scene(&scene);
