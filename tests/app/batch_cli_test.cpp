@@ -267,7 +267,9 @@ TEST(BatchVariants, SummaryMatchesSoloSolvesAndOnlyChangedInputsAreSolvedAgain) 
   fs::copy(kVariants, copy, fs::copy_options::recursive);
   r = lightwell("-q batch " + (copy / "manifest.json").string() + " -o " + out.string(), tmp.path() / "copy.log");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const auto &e : read_json(out / "summary.json").at("scenes")) EXPECT_EQ(e.at("status"), "skipped") << e.dump();
+  // The document is named: a range-for over read_json(...).at(...) reads a freed temporary.
+  const json copied = read_json(out / "summary.json");
+  for (const auto &e : copied.at("scenes")) EXPECT_EQ(e.at("status"), "skipped") << e.dump();
 
   {
     std::ofstream obj(copy / "office-point" / "building.obj", std::ios::app);

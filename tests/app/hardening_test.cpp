@@ -282,9 +282,9 @@ TEST(CrashSafety, ABatchKilledAnywhereResumesToTheSameSummary) {
         }
     const CliRun r = lightwell("-q batch " + manifest.string() + " -o " + out.string(), tmp.path() / "resumed.log");
     ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_EQ(summary_results(json::parse(read_text(out / "summary.json"))).dump(1), reference.dump(1))
-        << "after a kill " << at << " s in";
-    for (const auto &e : json::parse(read_text(out / "summary.json")).at("scenes")) {
+    const json summary = json::parse(read_text(out / "summary.json"));
+    EXPECT_EQ(summary_results(summary).dump(1), reference.dump(1)) << "after a kill " << at << " s in";
+    for (const auto &e : summary.at("scenes")) {
       const std::string name = e.at("name");
       EXPECT_EQ(json::parse(read_text(out / name / "inputs.json")).at("solve_count"), 1) << name;
       EXPECT_EQ(e.at("status"), solved_before.count(name) ? "skipped" : "ok") << name;
