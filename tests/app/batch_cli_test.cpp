@@ -392,11 +392,12 @@ TEST(BatchFailures, BrokenScenesAreRecordedAndTheRestFinish) {
 // --memory-limit counts resident memory: the coarse Cornell Box (about 150 MiB resident,
 // though Embree and TBB reserve several times that in address space) solves under 0.5 GiB;
 // a dense solve at 0.025 m patches (15,308 of them: 1.03 GiB resident 3 s in) is killed.
-// Under AddressSanitizer, which reserves terabytes for its shadow, the limit is 1.25 GiB:
+// Under AddressSanitizer, which reserves terabytes for its shadow, the limit is 0.9 GiB:
 // its quarantine, redzones and shadow took the coarse box to 0.50 GiB resident, and the
-// dense one's 0.94 GB matrix alone takes it past 1.25.
+// dense one levelled off at 1.18 GiB (at 1.25 GiB it was never killed, and solved for 40
+// minutes).
 #if defined(__SANITIZE_ADDRESS__)
-constexpr const char *kMemoryLimitGiB = "1.25";
+constexpr const char *kMemoryLimitGiB = "0.9";
 #else
 constexpr const char *kMemoryLimitGiB = "0.5";
 #endif
