@@ -35,13 +35,20 @@ json read_json(const fs::path &p) { return json::parse(read_text(p)); }
 // mpirun with three ranks on this machine, as root too, talking TCP over the loopback
 // interface as ranks on separate machines would (not shared memory, whose single-copy
 // transfers need ptrace rights that containers often withhold).
+// Under AddressSanitizer the ranks unwind each allocation's stack fully: Open MPI unloads
+// its components at MPI_Finalize, and the blocks they keep until exit then end, by frame
+// pointers, in an "<unknown module>" that no suppression can name. Unwound whole, every
+// such stack runs through Open MPI's libraries, which tests/sanitizers/lsan.supp names.
+// Other builds ignore the variable.
+const std::string kRankEnv = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}fast_unwind_on_malloc=0\"";
 const std::string kMpirun =
     std::string(LIGHTWELL_MPIEXEC) +
     " --oversubscribe --allow-run-as-root --mca btl self,tcp --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo"
     " -np 3 ";
 
 CliRun mpirun(const std::string &args, const fs::path &log, const std::string &env = "") {
-  const std::string cmd = env + " " + kMpirun + LIGHTWELL_BINARY + " " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd =
+      env + " " + kRankEnv + " " + kMpirun + LIGHTWELL_BINARY + " " + args + " > " + log.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_text(log)};
 }
@@ -52,7 +59,8 @@ pid_t spawn_mpirun(const std::string &args, const fs::path &log) {
   const pid_t pid = fork();
   if (pid == 0) {
     setsid();
-    const std::string cmd = "exec " + kMpirun + LIGHTWELL_BINARY + " " + args + " > " + log.string() + " 2>&1";
+    const std::string cmd =
+        kRankEnv + " exec " + kMpirun + LIGHTWELL_BINARY + " " + args + " > " + log.string() + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char *>(nullptr));
     _exit(127);
   }
