@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -185,9 +186,12 @@ std::string BatchRun::failure_message(const Running &r, int st) const {
     return std::string("interrupted by ") + signal_name(g_stop_signal) + " before it finished (solved again next time)";
   if (r.timed_out) return "timed out after " + format_seconds(o_.timeout_s) + " (--timeout)";
   if (r.over_memory) {
+    // Rounded up to the hundredth: the figure is over the limit, and a child killed 4 KiB past
+    // 0.5 GiB would otherwise read "0.50 GiB resident, over --memory-limit 0.5 GiB".
+    const double shown_gib = std::ceil(r.resident_gib * 100) / 100;
     char buf[160];
     std::snprintf(buf, sizeof buf, "used more than its memory limit: %.2f GiB resident, over --memory-limit %g GiB",
-                  r.resident_gib, o_.memory_limit_gib);
+                  shown_gib, o_.memory_limit_gib);
     return std::string(r.rendering ? "render of view \"" + r.resolved.render_views[r.renders_done] + "\": " : "") + buf;
   }
   const std::string log = read_file(r.tmp / (r.rendering ? "render.log" : "solve.log"));
