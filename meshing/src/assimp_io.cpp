@@ -44,7 +44,9 @@
 //
 // Materials: see file_material. Errors: a file Assimp cannot read gives Assimp's own
 // message (e.g. "GLTF: Accessor with offset/length (0/3200) is out of range."); for a
-// .gltf or .glb that Assimp declined, the reason is found here (explain_gltf). A bad
+// .gltf or .glb is checked first (check_gltf), so that Assimp reads it as glTF or not at
+// all, and a malformed one gets the reason: a JSON syntax error with its line and column,
+// or a binary header that does not match the file. A bad
 // vertex is named as "mesh "NAME", vertex N", N counted from 0 in the mesh as Assimp holds it.
 #include "assimp_io.h"
 
@@ -65,6 +67,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <utility>
 #include <vector>
@@ -90,30 +93,61 @@ std::string fmt(const Rgb &c) {
   return buf;
 }
 
-// Assimp's glTF importer declines a .gltf or .glb file that it cannot parse, and then
-// Assimp only says "No suitable reader found". This finds the reason again. For a .gltf
-// it is a JSON syntax error, with its line and column. For a .glb it is a header that
-// does not match the file. If it finds nothing, it returns and Assimp's message stands.
-void explain_gltf(const std::string &file, const std::string &ext) {
-  const std::string bytes = detail::read_text(file);
-  if (ext == "gltf") {
-    // A syntax error (or a number too large for a double) names its line and column.
-    const nlohmann::json doc = detail::parse_json(bytes, file);
-    if (!doc.is_object() || !doc.contains("asset"))
-      throw InputError(file, "", "not a glTF file: it has no \"asset\" (glTF 2.0 needs \"asset\": {\"version\": \"2.0\"})");
-    return;
-  }
-  // Binary glTF: "glTF", version, total length (little-endian uint32 each), then chunks.
-  if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0)
+// A binary glTF's container, checked before Assimp reads it: its header ("glTF", version 2,
+// the total length, little-endian uint32s) and its chunks (length, type, then the bytes),
+// the first of them JSON, each inside the length. Assimp 5.2 reads past its buffer on a
+// header it does not check (SEGV, tests/fuzz/regressions/gltf/crash-0346…). A .gltf is
+// checked too when it starts with the magic: Assimp reads it as binary then.
+void check_glb(const std::string &file, bool must_be_binary) {
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::uint64_t size = in ? std::uint64_t(in.tellg()) : 0;
+  in.seekg(0);
+  auto u32 = [&](std::uint64_t at) {
+    unsigned char b[4] = {};
+    in.seekg(std::streamoff(at));
+    in.read(reinterpret_cast<char *>(b), 4);
+    return std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24;
+  };
+  const bool magic = size >= 4 && u32(0) == 0x46546C67u;  // "glTF"
+  if (!magic && !must_be_binary) return;
+  if (size < 12 || !magic)
     throw InputError(file, "", "not a binary glTF file: it does not start with the 12-byte header \"glTF\"");
-  std::uint32_t version = 0, length = 0;
-  std::memcpy(&version, bytes.data() + 4, 4);
-  std::memcpy(&length, bytes.data() + 8, 4);
+  const std::uint32_t version = u32(4), length = u32(8);
   if (version != 2)
     throw InputError(file, "", "binary glTF version " + std::to_string(version) + ": only glTF 2.0 is read");
-  if (length > bytes.size())
+  if (length > size)
     throw InputError(file, "", "truncated binary glTF: its header announces " + std::to_string(length) +
-                                   " bytes, the file holds " + std::to_string(bytes.size()));
+                                   " bytes, the file holds " + std::to_string(size));
+  std::uint64_t at = 12;
+  for (int chunk = 0; at < length; ++chunk) {
+    const std::string where = "chunk " + std::to_string(chunk) + " at byte " + std::to_string(at);
+    if (at + 8 > length) throw InputError(file, where, "a chunk header past the file's announced length");
+    const std::uint32_t chunk_length = u32(at), type = u32(at + 4);
+    if (chunk == 0 && type != 0x4E4F534Au)  // "JSON"
+      throw InputError(file, where, "the first chunk is not JSON");
+    if (at + 8 + chunk_length > length)
+      throw InputError(file, where, std::to_string(chunk_length) + " bytes announced, past the file's length");
+    at += 8 + std::uint64_t(chunk_length);
+  }
+  if (at == 12) throw InputError(file, "", "a binary glTF without chunks");
+}
+
+// A .gltf or .glb, checked before Assimp reads it. When its glTF importer declines a file,
+// Assimp says only "No suitable reader found", or worse, it tries its other importers on
+// the bytes, which they recognise by a word near the start: a .gltf that begins
+// "quick3do" went to the Quick3D importer, which asked for 2 TB
+// (tests/fuzz/regressions/gltf/crash-9c76…). So a .gltf must be JSON with an "asset", and
+// a .glb a whole binary container.
+void check_gltf(const std::string &file, const std::string &ext) {
+  if (ext == "glb") return check_glb(file, true);
+  check_glb(file, false);  // a .gltf that starts with the binary magic: Assimp reads it so
+  const std::string bytes = detail::read_text(file);
+  if (bytes.compare(0, 4, "glTF") == 0) return;
+  // A syntax error (or a number too large for a double) names its line and column.
+  const nlohmann::json doc = detail::parse_json(bytes, file);
+  if (!doc.is_object() || !doc.contains("asset"))
+    throw InputError(file, "", "not a glTF file: it has no \"asset\" (glTF 2.0 needs \"asset\": {\"version\": \"2.0\"})");
 }
 
 Rgb rgb_of(const aiColor4D &c) { return {double(c.r), double(c.g), double(c.b)}; }
@@ -221,13 +255,9 @@ void load_assimp(const GeometryRequest &req, Scene &scene, LoadContext &ctx) {
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_TEXTURES, false);
+  if (ext == "glb" || ext == "gltf") check_gltf(file, ext);
   const aiScene *as = importer.ReadFile(file, aiProcess_ValidateDataStructure);
-  if (!as) {
-    const std::string why = importer.GetErrorString();
-    if ((ext == "gltf" || ext == "glb") && why.find("No suitable reader") != std::string::npos)
-      explain_gltf(file, ext);
-    throw InputError(file, "", "could not be read by Assimp: " + why);
-  }
+  if (!as) throw InputError(file, "", std::string("could not be read by Assimp: ") + importer.GetErrorString());
   if (as->mNumMeshes == 0 || !as->mRootNode) throw InputError(file, "", "no meshes");
 
   // File space to scene space (m): the FBX unit, then the entry's transform.
