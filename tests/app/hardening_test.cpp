@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -185,9 +186,11 @@ TEST(CrashSafety, ASolveKilledAnywhereLeavesNoHalfWrittenFile) {
   CliTempDir tmp;
   const fs::path older = tmp.path() / "older", newer = tmp.path() / "newer";
   const std::string scene = kFloor.string();
-  run_into("-q solve " + scene + " --seed 2 -o " + older.string(), older, {}, tmp.path() / "log");
-  const double run_s =
-      seconds_of([&] { run_into("-q solve " + scene + " -o " + newer.string(), newer, {}, tmp.path() / "log"); });
+  // The kills are spread over the faster of two whole runs: timed on one run slowed by the
+  // machine's other work, they fell 3 of 6 after the report in a fresh clone's CI.
+  const double run_s = std::min(
+      seconds_of([&] { run_into("-q solve " + scene + " --seed 2 -o " + older.string(), older, {}, tmp.path() / "log"); }),
+      seconds_of([&] { run_into("-q solve " + scene + " -o " + newer.string(), newer, {}, tmp.path() / "log"); }));
   const auto old_files = tree(older), new_files = tree(newer);
 
   int killed_with_report = 0, killed_without = 0;
