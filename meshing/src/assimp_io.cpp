@@ -66,7 +66,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <utility>
@@ -96,22 +95,18 @@ std::string fmt(const Rgb &c) {
 // A binary glTF's container, checked before Assimp reads it: its header ("glTF", version 2,
 // the total length, little-endian uint32s) and its chunks (length, type, then the bytes),
 // the first of them JSON, each inside the length. Assimp 5.2 reads past its buffer on a
-// header it does not check (SEGV, tests/fuzz/regressions/gltf/crash-0346…). A .gltf is
-// checked too when it starts with the magic: Assimp reads it as binary then.
-void check_glb(const std::string &file, bool must_be_binary) {
+// header it does not check (SEGV, tests/fuzz/regressions/gltf/crash-0346…).
+void check_glb(const std::string &file) {
   std::ifstream in(file, std::ios::binary);
   in.seekg(0, std::ios::end);
   const std::uint64_t size = in ? std::uint64_t(in.tellg()) : 0;
-  in.seekg(0);
   auto u32 = [&](std::uint64_t at) {
     unsigned char b[4] = {};
     in.seekg(std::streamoff(at));
     in.read(reinterpret_cast<char *>(b), 4);
     return std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24;
   };
-  const bool magic = size >= 4 && u32(0) == 0x46546C67u;  // "glTF"
-  if (!magic && !must_be_binary) return;
-  if (size < 12 || !magic)
+  if (size < 12 || u32(0) != 0x46546C67u)  // "glTF"
     throw InputError(file, "", "not a binary glTF file: it does not start with the 12-byte header \"glTF\"");
   const std::uint32_t version = u32(4), length = u32(8);
   if (version != 2)
@@ -138,12 +133,12 @@ void check_glb(const std::string &file, bool must_be_binary) {
 // the bytes, which they recognise by a word near the start: a .gltf that begins
 // "quick3do" went to the Quick3D importer, which asked for 2 TB
 // (tests/fuzz/regressions/gltf/crash-9c76…). So a .gltf must be JSON with an "asset", and
-// a .glb a whole binary container.
+// a .glb a whole binary container; so must a .gltf that starts with the binary magic, since
+// Assimp then reads it as binary.
 void check_gltf(const std::string &file, const std::string &ext) {
-  if (ext == "glb") return check_glb(file, true);
-  check_glb(file, false);  // a .gltf that starts with the binary magic: Assimp reads it so
+  if (ext == "glb") return check_glb(file);
   const std::string bytes = detail::read_text(file);
-  if (bytes.compare(0, 4, "glTF") == 0) return;
+  if (bytes.compare(0, 4, "glTF") == 0) return check_glb(file);
   // A syntax error (or a number too large for a double) names its line and column.
   const nlohmann::json doc = detail::parse_json(bytes, file);
   if (!doc.is_object() || !doc.contains("asset"))
